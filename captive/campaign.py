@@ -1,0 +1,467 @@
+"""Campaigns: a ship in one load condition and its steady captive runs.
+
+On disk a campaign is a directory holding ``campaign.toml`` (particulars) and ``runs.csv`` (one
+steady run a row). :func:`load_campaign` validates both and names the file, row and field of
+anything wrong; :meth:`Campaign.from_runs` builds the same object from a table in memory.
+
+``runs.csv`` columns (more are kept)::
+
+    run,test,U,beta_deg,r_prime,X,Y,N
+
+``test`` is OTT or RAT; U [m/s]; beta_deg the drift angle at midship [deg]; r_prime = L/R, signed,
+0 for OTT; X, Y [N] and N [N m] about midship: dynamometer readings of the force on the model after
+tare, in the axes of :mod:`captive.conventions`.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+import warnings
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from .conventions import Conventions, mass_scale, nondimensionalise
+from .errors import CampaignError, CampaignWarning
+from .inertia import remove_rigid_body_inertia
+
+__all__ = ["Campaign", "LoadCondition", "Ship", "load_campaign", "REQUIRED_COLUMNS"]
+
+REQUIRED_COLUMNS = ("run", "test", "U", "beta_deg", "r_prime", "X", "Y", "N")
+NUMERIC_COLUMNS = ("U", "beta_deg", "r_prime", "X", "Y", "N")
+TEST_TYPES = ("OTT", "RAT")
+MASS_TOLERANCE = 0.02          # relative disagreement of mass and rho C_B L B d_m that warns
+
+# The keys campaign.toml knows: table -> {key: (type, required)}. Unknown keys warn (typos).
+_SCHEMA: dict[str, dict[str, tuple[type, bool]]] = {
+    "": {"name": (str, False), "description": (str, False)},
+    "ship": {"name": (str, True), "L": (float, True), "B": (float, True)},
+    "condition": {"label": (str, False), "d_m": (float, True), "trim": (float, False),
+                  "C_B": (float, True), "mass": (float, False), "x_G": (float, False)},
+    "water": {"rho": (float, True)},
+    "records": {"inertia_corrected": (bool, False), "rig_mass": (float, False),
+                "runs": (str, False), "raw": (str, False), "profile": (str, False)},
+}
+
+
+@dataclass(frozen=True)
+class Ship:
+    """A ship model's hull.
+
+    Attributes
+    ----------
+    name : str
+    L : float
+        Length between perpendiculars. [m]
+    B : float
+        Breadth. [m]
+    """
+
+    name: str
+    L: float
+    B: float
+
+
+@dataclass(frozen=True)
+class LoadCondition:
+    """A load condition of a ship model.
+
+    Attributes
+    ----------
+    d_m : float
+        Mean draft. [m]
+    C_B : float
+        Block coefficient at this draft.
+    trim : float
+        Trim by the stern, d_aft - d_fore. [m]
+    mass : float or None
+        Model mass. [kg]
+    x_G : float or None
+        Centre of gravity from midship, positive forward. [m]
+    label : str
+        Free text ("full", "ballast", ...).
+    """
+
+    d_m: float
+    C_B: float
+    trim: float = 0.0
+    mass: float | None = None
+    x_G: float | None = None
+    label: str = ""
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """A ship in one load condition and its steady runs, validated.
+
+    Attributes
+    ----------
+    name : str
+    ship : Ship
+    condition : LoadCondition
+    rho : float
+        Water density. [kg/m^3]
+    runs : pandas.DataFrame
+        The runs as delivered (index: run id), with the added columns ``beta`` [rad], the fluid
+        forces ``X_H, Y_H, N_H`` [N, N, N m] after inertia removal, and their non-dimensional
+        values ``X_prime, Y_prime, N_prime`` in the L*d system.
+    inertia_corrected : bool
+        True when the delivered X, Y, N already were fluid forces.
+    rig_mass : float
+        Moving rig mass added to the model mass for inertia removal. [kg]
+    path : pathlib.Path or None
+        The campaign directory, when loaded from disk.
+    """
+
+    name: str
+    ship: Ship
+    condition: LoadCondition
+    rho: float
+    runs: pd.DataFrame = field(repr=False)
+    inertia_corrected: bool = False
+    rig_mass: float = 0.0
+    path: Path | None = None
+
+    # --- derived particulars --------------------------------------------------------------------
+    @property
+    def k(self) -> float:
+        """Aspect ratio k = 2 d_m / L."""
+        return 2.0 * self.condition.d_m / self.ship.L
+
+    @property
+    def trim_ratio(self) -> float:
+        """tau / d_m, trim by the stern positive."""
+        return self.condition.trim / self.condition.d_m
+
+    @property
+    def mass_prime(self) -> float | None:
+        """m' = m / (0.5 rho L^2 d_m), or None without a mass."""
+        if self.condition.mass is None:
+            return None
+        return self.condition.mass / mass_scale("L*d", self.rho, self.ship.L, self.condition.d_m)
+
+    @property
+    def n_runs(self) -> int:
+        return len(self.runs)
+
+    @property
+    def has_rat(self) -> bool:
+        return bool((self.runs["test"] == "RAT").any())
+
+    @property
+    def inertia_removed(self) -> str:
+        """What rigid-body inertia was taken out of the readings, in words."""
+        if not self.has_rat:
+            return "none needed (OTT only: r' = 0)"
+        if self.inertia_corrected:
+            return "none: delivered readings were already fluid forces"
+        m = (self.condition.mass or 0.0) + self.rig_mass
+        return (f"rigid-body m u r, m x_G u r, m v r + m x_G r^2 with m = {m:g} kg, "
+                f"x_G = {self.condition.x_G:g} m")
+
+    @property
+    def conventions(self) -> Conventions:
+        return Conventions(system="L*d", basis="beta", inertia_removed=self.inertia_removed)
+
+    @property
+    def beta(self) -> np.ndarray:
+        """Drift angle of each run. [rad]"""
+        return self.runs["beta"].to_numpy()
+
+    @property
+    def r_prime(self) -> np.ndarray:
+        return self.runs["r_prime"].to_numpy()
+
+    def particulars(self) -> dict[str, Any]:
+        """Plain values of the ship and condition (for reports and formulas)."""
+        c = self.condition
+        return {"ship": self.ship.name, "condition": c.label, "L": self.ship.L, "B": self.ship.B,
+                "d_m": c.d_m, "trim": c.trim, "C_B": c.C_B, "mass": c.mass, "x_G": c.x_G,
+                "rho": self.rho, "k": self.k, "trim_ratio": self.trim_ratio,
+                "mass_prime": self.mass_prime}
+
+    # --- construction ---------------------------------------------------------------------------
+    @classmethod
+    def from_runs(cls, runs: pd.DataFrame, *, ship: Ship, condition: LoadCondition,
+                  rho: float, name: str | None = None, inertia_corrected: bool = False,
+                  rig_mass: float = 0.0, source: str = "runs",
+                  path: Path | None = None, header_lines: int = 1) -> Campaign:
+        """Validate a table of runs (columns as in ``runs.csv``) and build a campaign.
+
+        ``source`` names the table in error messages (a file path when loaded from disk);
+        ``header_lines`` is the number of file lines above the first data row, so that errors
+        name the file's own line numbers.
+        """
+        _check_particulars(ship, condition, rho, rig_mass, source)
+        table = _validate_runs(runs, source, header_lines)
+        has_rat = bool((table["test"] == "RAT").any())
+        if has_rat and not inertia_corrected:
+            if condition.mass is None:
+                raise CampaignError(
+                    f"{source}: RAT runs need inertia removal but [condition] mass is not given "
+                    "(give the model mass, or set [records] inertia_corrected = true)")
+            if condition.x_G is None:
+                raise CampaignError(
+                    f"{source}: RAT runs need inertia removal but [condition] x_G is not given")
+        _check_mass(ship, condition, rho, source)
+
+        table["beta"] = np.deg2rad(table["beta_deg"].to_numpy())
+        X, Y, N = (table[c].to_numpy() for c in ("X", "Y", "N"))
+        if has_rat and not inertia_corrected:
+            X, Y, N = remove_rigid_body_inertia(
+                X, Y, N, table["U"].to_numpy(), table["beta"].to_numpy(),
+                table["r_prime"].to_numpy(), length=ship.L,
+                mass=float(condition.mass) + rig_mass,  # type: ignore[arg-type]
+                x_g=float(condition.x_G))  # type: ignore[arg-type]
+        table["X_H"], table["Y_H"], table["N_H"] = X, Y, N
+        Xp, Yp, Np = nondimensionalise(X, Y, N, rho=rho, length=ship.L, draft=condition.d_m,
+                                       speed=table["U"].to_numpy(), system="L*d")
+        table["X_prime"], table["Y_prime"], table["N_prime"] = Xp, Yp, Np
+        return cls(name=name or ship.name, ship=ship, condition=condition, rho=float(rho),
+                   runs=table, inertia_corrected=bool(inertia_corrected),
+                   rig_mass=float(rig_mass), path=path)
+
+    def _repr_html_(self) -> str:
+        c = self.condition
+        counts = self.runs["test"].value_counts().to_dict()
+        return (f"<b>Campaign {_html(self.name)}</b>: ship {_html(self.ship.name)} "
+                f"(L = {self.ship.L:g} m, B = {self.ship.B:g} m), {_html(c.label or 'condition')} "
+                f"d_m = {c.d_m:g} m, trim = {c.trim:g} m, C_B = {c.C_B:g}, k = {self.k:.4f}; "
+                f"{counts.get('OTT', 0)} OTT and {counts.get('RAT', 0)} RAT runs")
+
+
+def _html(text: str) -> str:
+    import html
+
+    return html.escape(str(text))
+
+
+# --- loading from disk ----------------------------------------------------------------------------
+
+def load_campaign(path: str | Path) -> Campaign:
+    """Load and validate a campaign directory (``campaign.toml`` and ``runs.csv``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The campaign directory, or its ``campaign.toml``.
+
+    Raises
+    ------
+    CampaignError
+        For a missing file, key or column, a non-numeric or missing value, U <= 0,
+        |beta| >= 90 deg, an OTT run with r_prime != 0, RAT runs needing inertia removal without a
+        mass, or duplicate run ids; the message names the file, row and field.
+
+    Warns
+    -----
+    CampaignWarning
+        When the mass and rho C_B L B d_m disagree by more than 2 %, and for unknown keys.
+    """
+    path = Path(path)
+    if path.name == "campaign.toml":
+        path = path.parent
+    if not path.exists():
+        raise CampaignError(f"{path}: no such campaign directory")
+    if not path.is_dir():
+        raise CampaignError(f"{path}: not a directory (a campaign is a directory holding "
+                            "campaign.toml and runs.csv)")
+    toml_path = path / "campaign.toml"
+    meta = _read_toml(toml_path)
+    ship, condition, rho, records, name = _particulars_from_toml(meta, toml_path)
+    if "raw" in records:
+        raise CampaignError(f"{toml_path}: [records] raw: raw time-series records are not "
+                            "supported by this version; reduce them to runs.csv first")
+    runs_path = path / records.get("runs", "runs.csv")
+    runs, header_lines = _read_runs_csv(runs_path)
+    return Campaign.from_runs(
+        runs, ship=ship, condition=condition, rho=rho,
+        name=name or path.resolve().name,
+        inertia_corrected=records.get("inertia_corrected", False),
+        rig_mass=records.get("rig_mass", 0.0), source=str(runs_path), path=path,
+        header_lines=header_lines)
+
+
+def _read_toml(path: Path) -> dict[str, Any]:
+    if not path.is_file():
+        raise CampaignError(f"{path}: missing file (a campaign directory needs campaign.toml)")
+    try:
+        with path.open("rb") as fh:
+            return tomllib.load(fh)
+    except tomllib.TOMLDecodeError as exc:
+        raise CampaignError(f"{path}: not valid TOML: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise CampaignError(f"{path}: not valid UTF-8 text: {exc}") from None
+
+
+def _particulars_from_toml(meta: Mapping[str, Any], path: Path
+                           ) -> tuple[Ship, LoadCondition, float, dict[str, Any], str | None]:
+    values: dict[str, dict[str, Any]] = {}
+    for table, keys in _SCHEMA.items():
+        section = meta if table == "" else meta.get(table, {})
+        if table and table not in meta and any(req for _, req in keys.values()):
+            raise CampaignError(f"{path}: missing table [{table}]")
+        if not isinstance(section, Mapping):
+            raise CampaignError(f"{path}: {table} must be a table ([{table}])")
+        values[table] = {}
+        for key, (kind, required) in keys.items():
+            where = f"[{table}] {key}" if table else key
+            if key not in section:
+                if required:
+                    raise CampaignError(f"{path}: missing key {where}")
+                continue
+            values[table][key] = _typed(section[key], kind, path, where)
+        known = set(keys) | (set(_SCHEMA) - {""} if table == "" else set())
+        for key in section:
+            if key not in known:
+                where = f"[{table}] {key}" if table else key
+                warnings.warn(f"{path}: unknown key {where} is ignored", CampaignWarning,
+                              stacklevel=4)
+    ship = Ship(name=values["ship"]["name"], L=values["ship"]["L"], B=values["ship"]["B"])
+    cond = values["condition"]
+    condition = LoadCondition(d_m=cond["d_m"], C_B=cond["C_B"], trim=cond.get("trim", 0.0),
+                              mass=cond.get("mass"), x_G=cond.get("x_G"),
+                              label=cond.get("label", ""))
+    return ship, condition, values["water"]["rho"], values["records"], values[""].get("name")
+
+
+def _typed(value: Any, kind: type, path: Path, where: str) -> Any:
+    if kind is bool:
+        if not isinstance(value, bool):
+            raise CampaignError(f"{path}: {where} is {value!r}, not true or false")
+        return value
+    if kind is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise CampaignError(f"{path}: {where} is {value!r}, not a number")
+        if not math.isfinite(value):
+            raise CampaignError(f"{path}: {where} is {value!r}, not a finite number")
+        return float(value)
+    if not isinstance(value, str):
+        raise CampaignError(f"{path}: {where} is {value!r}, not a string")
+    return value
+
+
+def _read_runs_csv(path: Path) -> tuple[pd.DataFrame, int]:
+    """The runs table as text, and the number of file lines above its first data row.
+
+    Lines starting with ``#`` before the header are comments (a file header).
+    """
+    if not path.is_file():
+        raise CampaignError(f"{path}: missing file (a campaign directory needs runs.csv)")
+    try:
+        with path.open(encoding="utf-8-sig") as fh:
+            comments = 0
+            for line in fh:
+                if not line.lstrip().startswith("#"):
+                    break
+                comments += 1
+        frame = pd.read_csv(path, dtype=str, keep_default_na=False, skipinitialspace=True,
+                            skiprows=comments, encoding="utf-8-sig")
+    except pd.errors.EmptyDataError:
+        raise CampaignError(f"{path}: empty file (expected a header row "
+                            f"{','.join(REQUIRED_COLUMNS)} and one row a run)") from None
+    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
+        raise CampaignError(f"{path}: cannot be read as CSV: "
+                            f"{' '.join(str(exc).split())}") from None
+    return frame, comments + 1
+
+
+# --- validation ------------------------------------------------------------------------------
+
+def _check_particulars(ship: Ship, condition: LoadCondition, rho: float, rig_mass: float,
+                       source: str) -> None:
+    positive = {"[ship] L": ship.L, "[ship] B": ship.B, "[condition] d_m": condition.d_m,
+                "[condition] C_B": condition.C_B, "[water] rho": rho}
+    if condition.mass is not None:
+        positive["[condition] mass"] = condition.mass
+    for where, value in positive.items():
+        if not (value > 0 and math.isfinite(value)):
+            raise CampaignError(f"{source}: {where} is {value!r}, must be positive")
+    if condition.C_B > 1:
+        raise CampaignError(f"{source}: [condition] C_B is {condition.C_B!r}, must be at most 1")
+    if rig_mass < 0:
+        raise CampaignError(f"{source}: [records] rig_mass is {rig_mass!r}, must not be negative")
+    if abs(condition.trim) >= 2 * condition.d_m:
+        raise CampaignError(f"{source}: [condition] trim is {condition.trim!r} m, which puts one "
+                            f"end out of the water at d_m = {condition.d_m!r} m")
+
+
+def _check_mass(ship: Ship, condition: LoadCondition, rho: float, source: str) -> None:
+    if condition.mass is None:
+        return
+    displacement = rho * condition.C_B * ship.L * ship.B * condition.d_m
+    if abs(condition.mass - displacement) > MASS_TOLERANCE * displacement:
+        warnings.warn(
+            f"{source}: [condition] mass = {condition.mass:g} kg disagrees with "
+            f"rho C_B L B d_m = {displacement:.4g} kg by "
+            f"{100 * (condition.mass / displacement - 1):+.1f} % (more than "
+            f"{100 * MASS_TOLERANCE:g} %): check the particulars", CampaignWarning, stacklevel=4)
+
+
+def _validate_runs(runs: pd.DataFrame, source: str, header_lines: int = 1) -> pd.DataFrame:
+    if not isinstance(runs, pd.DataFrame):
+        raise CampaignError(f"{source}: runs must be a table (pandas DataFrame)")
+    def _row_label(i: int) -> str:     # i: 0-based data row
+        return f"row {i + 1} (line {i + 1 + header_lines})"
+
+    table = runs.reset_index(drop=True).copy()
+    table.columns = [str(c).strip() for c in table.columns]
+    missing = [c for c in REQUIRED_COLUMNS if c not in table.columns]
+    if missing:
+        raise CampaignError(f"{source}: missing column{'s' if len(missing) > 1 else ''} "
+                            f"{', '.join(missing)} (need {','.join(REQUIRED_COLUMNS)})")
+    if len(table) == 0:
+        raise CampaignError(f"{source}: no runs")
+
+    table["run"] = [str(v).strip() for v in table["run"]]
+    for i, run in enumerate(table["run"]):
+        if run == "" or run.lower() == "nan":
+            raise CampaignError(f"{source}: {_row_label(i)}: run is empty")
+    for col in NUMERIC_COLUMNS:
+        table[col] = _numeric_column(table[col], col, table["run"], source, _row_label)
+
+    tests = [str(v).strip().upper() for v in table["test"]]
+    for i, test in enumerate(tests):
+        if test not in TEST_TYPES:
+            raise CampaignError(f"{source}: {_row_label(i)} (run {table['run'][i]}): test is "
+                                f"{table['test'][i]!r}, not OTT or RAT")
+    table["test"] = tests
+
+    dup = table["run"].duplicated(keep=False)
+    if dup.any():
+        first = table["run"][dup].iloc[0]
+        rows = [_row_label(i) for i in np.flatnonzero(table["run"].to_numpy() == first)]
+        raise CampaignError(f"{source}: duplicate run id {first!r} in {' and '.join(rows)}")
+
+    checks = [
+        (table["U"] <= 0, "U is {v!r} m/s, must be positive", "U"),
+        (table["beta_deg"].abs() >= 90, "beta_deg is {v!r}, |beta| must be below 90 deg",
+         "beta_deg"),
+        ((table["test"] == "OTT") & (table["r_prime"] != 0),
+         "r_prime is {v!r} in an OTT run, must be 0", "r_prime"),
+        ((table["test"] == "RAT") & (table["r_prime"] == 0),
+         "r_prime is 0 in a RAT run (L/R of a rotating arm is never 0)", "r_prime"),
+    ]
+    for bad, message, col in checks:
+        if bad.any():
+            i = int(np.flatnonzero(bad.to_numpy())[0])
+            raise CampaignError(f"{source}: {_row_label(i)} (run {table['run'][i]}): "
+                                + message.format(v=float(table[col][i])))
+    return table.set_index("run", drop=False).rename_axis(None)
+
+
+def _numeric_column(column: pd.Series, name: str, run_ids: pd.Series, source: str,
+                    row_label: Callable[[int], str]) -> pd.Series:
+    values = pd.to_numeric(column, errors="coerce")
+    bad = ~np.isfinite(values.to_numpy(dtype=float))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raw = column.iloc[i]
+        what = "empty" if str(raw).strip() == "" else f"{raw!r}, not a finite number"
+        raise CampaignError(f"{source}: {row_label(i)} (run {run_ids.iloc[i]}): {name} is {what}")
+    return values.astype(float)

@@ -1,0 +1,172 @@
+"""The ``captive`` command line.
+
+Every error becomes one line on stderr and exit code 2, never a traceback (set CAPTIVE_DEBUG=1 to
+see one). Warnings from loading go to stderr as ``warning: ...`` lines.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import warnings
+from collections.abc import Sequence
+from typing import Any, NoReturn, TextIO
+
+from . import __version__
+from .atomic import atomic_write_text
+from .campaign import Campaign, load_campaign
+from .errors import CaptiveError
+from .fit import FitResult, fit
+from .formulas import REGISTRY, estimate_all
+from .models import MODELS
+
+__all__ = ["main"]
+
+EXIT_OK, EXIT_USAGE = 0, 2
+
+
+class _UsageError(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:           # one line, not usage + error
+        raise _UsageError(f"{self.prog}: {message} (see {self.prog} --help)")
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="captive", description="Captive model tests to hydrodynamic derivatives.")
+    p.add_argument("--version", action="version", version=f"captive {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    f = sub.add_parser("fit", help="fit a model form to a campaign and print the coefficients")
+    f.add_argument("path", help="campaign directory (campaign.toml + runs.csv)")
+    f.add_argument("--model", default="inoue1981", choices=sorted(MODELS),
+                   help="model form (default: inoue1981)")
+    f.add_argument("--json", metavar="FILE|-", help="write the result as JSON to FILE, or to "
+                   "stdout with '-' (then no table is printed)")
+
+    m = sub.add_parser("formulas", help="evaluate the approximate formulae for a campaign")
+    m.add_argument("path", help="campaign directory")
+    m.add_argument("--json", metavar="FILE|-", help="write JSON to FILE, or to stdout with '-'")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
+    try:
+        args = _parser().parse_args(argv)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                code = _COMMANDS[args.command](args)
+            finally:
+                for w in caught:
+                    _say(f"warning: {w.message}", sys.stderr)
+        return code
+    except _UsageError as exc:
+        _say(str(exc), sys.stderr)
+        return EXIT_USAGE
+    except CaptiveError as exc:
+        _say(f"captive: error: {exc}", sys.stderr)
+        return EXIT_USAGE
+    except OSError as exc:
+        _say(f"captive: error: {exc}", sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        _say("captive: interrupted", sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - the promise is: no traceback, exit 2
+        if os.environ.get("CAPTIVE_DEBUG"):
+            raise
+        _say(f"captive: internal error: {type(exc).__name__}: {exc} "
+             "(set CAPTIVE_DEBUG=1 for a traceback)", sys.stderr)
+        return EXIT_USAGE
+
+
+def _say(text: str, stream: TextIO) -> None:
+    print(" ".join(str(text).split("\n")), file=stream)
+
+
+def _write_json(target: str, payload: dict[str, Any]) -> None:
+    text = json.dumps(payload, indent=2, allow_nan=True) + "\n"
+    if target == "-":
+        sys.stdout.write(text)
+    else:
+        atomic_write_text(target, text)
+
+
+def _formula_values(campaign: Campaign) -> dict[str, dict[str, float]]:
+    return {name: est.values for name, est in estimate_all(campaign).items()}
+
+
+def _cmd_fit(args: argparse.Namespace) -> int:
+    campaign = load_campaign(args.path)
+    result = fit(campaign, model=args.model)
+    if args.json:
+        _write_json(args.json, result.to_dict())
+    if args.json != "-":
+        print(_fit_table(campaign, result))
+    return EXIT_OK
+
+
+def _fit_table(campaign: Campaign, result: FitResult) -> str:
+    same_form = {n: fs for n, fs in REGISTRY.items() if fs.model == result.model}
+    estimates = {n: e for n, e in estimate_all(campaign).items() if n in same_form}
+    c = campaign.condition
+    level = f"{100 * (1 - result.alpha):g} % CI"
+    head = [f"campaign {campaign.name}: ship {campaign.ship.name}, {c.label or 'condition'} "
+            f"(d_m = {c.d_m:g} m, trim = {c.trim:g} m, C_B = {c.C_B:g}, k = {campaign.k:.4f})",
+            f"model {result.model}: {result.n_runs} runs, OLS; {result.conventions.system} system,"
+            f" derivatives in {result.conventions.basis}, {result.conventions.added_mass} "
+            "(fluid-force) derivatives",
+            f"inertia removed: {result.conventions.inertia_removed}", ""]
+    cols = f"{'term':<7}{'value':>11}{'stderr':>10}  {level:^23}"
+    cols += "".join(f"{n:>12}" for n in estimates)
+    lines = head + [cols]
+    for name, row in result.coefficients.iterrows():
+        line = (f"{name:<7}{row['value']:>11.5f}{row['stderr']:>10.5f}  "
+                f"[{row['ci_low']:>9.5f}, {row['ci_high']:>9.5f}]")
+        for est in estimates.values():
+            v = est.values.get(str(name))
+            line += f"{v:>12.5f}" if v is not None else f"{'':>12}"
+        lines.append(line)
+    for name, why in result.omitted.items():
+        lines.append(f"{name:<7}  left out: {why}")
+    lines += ["", f"{'eq':<4}{'n':>5}{'rmse':>11}{'r2 (centred)':>14}{'cond':>10}"]
+    for eq, d in result.diagnostics.iterrows():
+        lines.append(f"{eq:<4}{int(d['n']):>5}{d['rmse']:>11.3g}{d['r2_centred']:>14.5f}"
+                     f"{d['condition_number']:>10.3g}")
+    for est in estimates.values():
+        for note in est.notes:
+            lines.append(f"note: {note}")
+    return "\n".join(lines)
+
+
+def _cmd_formulas(args: argparse.Namespace) -> int:
+    campaign = load_campaign(args.path)
+    estimates = estimate_all(campaign)
+    if args.json:
+        _write_json(args.json, {"campaign": campaign.name,
+                                "formulas": {n: e.values for n, e in estimates.items()}})
+    if args.json != "-":
+        print(f"campaign {campaign.name}: ship {campaign.ship.name}, k = {campaign.k:.4f}, "
+              f"tau/d_m = {campaign.trim_ratio:.3f}")
+        for name, est in estimates.items():
+            fs = REGISTRY[name]
+            print(f"\n{name}: {fs.source}; eqs {fs.equations}; {fs.system} system, "
+                  f"{fs.basis} form, {fs.added_mass} convention")
+            for coef, value in est.values.items():
+                print(f"  {coef:<7}{value:>11.5f}")
+            for note in est.notes:
+                print(f"  note: {note}")
+    return EXIT_OK
+
+
+_COMMANDS = {"fit": _cmd_fit, "formulas": _cmd_formulas}
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

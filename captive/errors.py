@@ -1,0 +1,50 @@
+"""Typed errors.
+
+Every error captive raises for bad input is a :class:`CaptiveError`; the command line turns it
+into one line on stderr and exit code 2. Messages name the file, row and field where they can.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "CaptiveError",
+    "CampaignError",
+    "CampaignWarning",
+    "FitError",
+    "IdentifiabilityError",
+    "RecordError",
+]
+
+
+class CaptiveError(Exception):
+    """Base class of all errors raised by captive for bad input or impossible requests."""
+
+
+class CampaignError(CaptiveError, ValueError):
+    """A campaign directory, its ``campaign.toml`` or its ``runs.csv`` is invalid."""
+
+
+class RecordError(CaptiveError, ValueError):
+    """A raw time-series record or a facility profile is invalid."""
+
+
+class FitError(CaptiveError, ValueError):
+    """A fit cannot be made as asked (unknown model, bad options)."""
+
+
+class IdentifiabilityError(FitError):
+    """The runs cannot determine one or more of the requested terms.
+
+    Attributes
+    ----------
+    terms : tuple of str
+        The names of the terms that the test matrix cannot determine.
+    """
+
+    def __init__(self, message: str, terms: tuple[str, ...] = ()):
+        super().__init__(message)
+        self.terms = tuple(terms)
+
+
+class CampaignWarning(UserWarning):
+    """Something in a campaign is suspicious but recoverable (particulars that disagree...)."""

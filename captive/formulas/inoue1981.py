@@ -1,0 +1,114 @@
+"""Approximate formulae of Inoue, Hirano & Kijima (1981) for the bare-hull linear derivatives.
+
+All values are in the paper's L*d system and its sign convention: derivatives with respect to the
+drift angle beta [rad], ``N' = N'_b b - N'_r r' + ...`` with N'_r positive, and measured
+(fluid-force) derivatives, i.e. Y'_r includes the added-mass part.
+
+References
+----------
+.. [1] S. Inoue, M. Hirano, K. Kijima, "Hydrodynamic derivatives on ship manoeuvring",
+   Int. Shipbuilding Progress 28(321), 1981.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["cross_flow_yb", "lifting_surface_derivatives", "linear_derivatives",
+           "trim_factors"]
+
+
+def lifting_surface_derivatives(length: float, draft: float,
+                                form_factor: float) -> dict[str, float]:
+    """Linear derivatives from lifting-surface theory, eq. (2-3).
+
+    ``Y'_b = K1 pi k``, ``Y'_r = pi k / 4``, ``N'_b = k``, ``N'_r = 0.54 k``.
+
+    Parameters
+    ----------
+    length : float
+        Length between perpendiculars L. [m]
+    draft : float
+        Mean draft d_m. [m]
+    form_factor : float
+        The form factor K1 of Y'_b (the paper gives no formula for it).
+
+    Notes
+    -----
+    The paper finds (2-3) good for full load at even keel except for Y'_b, which (2-4) replaces.
+    """
+    k = 2.0 * draft / length                                  # aspect ratio
+    return {"Yb": form_factor * np.pi * k, "Yr": np.pi * k / 4.0, "Nb": k, "Nr": 0.54 * k}
+
+
+def cross_flow_yb(length: float, breadth: float, draft: float,
+                  block_coefficient: float) -> float:
+    """Y'_b as lift plus cross flow, eq. (2-4): ``Y'_b = pi k / 2 + 1.4 C_B B / L``.
+
+    Notes
+    -----
+    The scan prints ``f = 1.4 C_p B/L``; the paper's section 3 and Fig. 2.6 use C_B B/L, read here.
+    """
+    k = 2.0 * draft / length
+    return float(np.pi * k / 2.0 + 1.4 * block_coefficient * breadth / length)   # (2-4)
+
+
+def trim_factors(length: float, breadth: float, draft: float, block_coefficient: float,
+                 trim: float) -> dict[str, float]:
+    """Ratios of trimmed to even-keel linear derivatives, eq. (4-22).
+
+    ``Y'_b: 1 + 2t/3``; ``N'_b: 1 - 0.27 t / l_b`` with ``l_b = N'_b(0) / Y'_b(0)``;
+    ``Y'_r: 1 + 0.80 t``; ``N'_r: 1 + 0.30 t``; ``t = tau / d_m``.
+
+    Parameters
+    ----------
+    trim : float
+        Trim by the stern, d_aft - d_fore. [m]
+    """
+    t = trim / draft
+    even = _even_keel(length, breadth, draft, block_coefficient)
+    lever = even["Nb"] / even["Yb"]                              # l_b, fraction of L
+    return {"Yb": 1.0 + 2.0 * t / 3.0, "Yr": 1.0 + 0.80 * t,
+            "Nb": 1.0 - 0.27 * t / lever, "Nr": 1.0 + 0.30 * t}
+
+
+def _even_keel(length: float, breadth: float, draft: float,
+               block_coefficient: float) -> dict[str, float]:
+    k = 2.0 * draft / length
+    return {"Yb": cross_flow_yb(length, breadth, draft, block_coefficient),   # (3-1)
+            "Yr": np.pi * k / 4.0,
+            "Nb": k,
+            "Nr": 0.54 * k - k**2}
+
+
+def linear_derivatives(length: float, breadth: float, draft: float, block_coefficient: float,
+                       trim: float = 0.0) -> dict[str, float]:
+    """Linear derivatives of the bare hull, eqs. (3-1) and (4-22).
+
+    Even keel, (3-1): ``Y'_b = pi k/2 + 1.4 C_B B/L``, ``Y'_r = pi k/4``, ``N'_b = k``,
+    ``N'_r = 0.54 k - k^2``; trimmed, each times its (4-22) factor (:func:`trim_factors`).
+
+    Parameters
+    ----------
+    length : float
+        Length between perpendiculars L. [m]
+    breadth : float
+        Breadth B. [m]
+    draft : float
+        Mean draft d_m. [m]
+    block_coefficient : float
+        C_B at that draft.
+    trim : float
+        Trim by the stern, d_aft - d_fore. [m]
+
+    Returns
+    -------
+    dict
+        ``Yb, Yr, Nb, Nr``: L*d system, beta form, the paper's positive N'_r, measured
+        (fluid-force) convention.
+    """
+    even = _even_keel(length, breadth, draft, block_coefficient)
+    if trim == 0:
+        return {name: float(v) for name, v in even.items()}
+    factors = trim_factors(length, breadth, draft, block_coefficient, trim)
+    return {name: float(even[name] * factors[name]) for name in even}
