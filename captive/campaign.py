@@ -190,25 +190,28 @@ class Campaign:
     def from_runs(cls, runs: pd.DataFrame, *, ship: Ship, condition: LoadCondition,
                   rho: float, name: str | None = None, inertia_corrected: bool = False,
                   rig_mass: float = 0.0, source: str = "runs",
-                  path: Path | None = None, header_lines: int = 1) -> Campaign:
+                  path: Path | None = None, header_lines: int = 1,
+                  particulars_source: str | None = None) -> Campaign:
         """Validate a table of runs (columns as in ``runs.csv``) and build a campaign.
 
         ``source`` names the table in error messages (a file path when loaded from disk);
         ``header_lines`` is the number of file lines above the first data row, so that errors
-        name the file's own line numbers.
+        name the file's own line numbers; ``particulars_source`` names where the particulars
+        came from (default: ``source``).
         """
-        _check_particulars(ship, condition, rho, rig_mass, source)
+        where = particulars_source or source
+        _check_particulars(ship, condition, rho, rig_mass, where)
         table = _validate_runs(runs, source, header_lines)
         has_rat = bool((table["test"] == "RAT").any())
         if has_rat and not inertia_corrected:
             if condition.mass is None:
                 raise CampaignError(
-                    f"{source}: RAT runs need inertia removal but [condition] mass is not given "
+                    f"{where}: RAT runs need inertia removal but [condition] mass is not given "
                     "(give the model mass, or set [records] inertia_corrected = true)")
             if condition.x_G is None:
                 raise CampaignError(
-                    f"{source}: RAT runs need inertia removal but [condition] x_G is not given")
-        _check_mass(ship, condition, rho, source)
+                    f"{where}: RAT runs need inertia removal but [condition] x_G is not given")
+        _check_mass(ship, condition, rho, where)
 
         table["beta"] = np.deg2rad(table["beta_deg"].to_numpy())
         X, Y, N = (table[c].to_numpy() for c in ("X", "Y", "N"))
@@ -284,7 +287,7 @@ def load_campaign(path: str | Path) -> Campaign:
         name=name or path.resolve().name,
         inertia_corrected=records.get("inertia_corrected", False),
         rig_mass=records.get("rig_mass", 0.0), source=str(runs_path), path=path,
-        header_lines=header_lines)
+        header_lines=header_lines, particulars_source=str(toml_path))
 
 
 def _read_toml(path: Path) -> dict[str, Any]:
