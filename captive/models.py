@@ -10,14 +10,19 @@ the Y and N regressors are odd and the X regressors even.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+import re
+import tomllib
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from .errors import FitError
 
-__all__ = ["ModelForm", "Term", "MODELS", "get_model"]
+__all__ = ["ModelForm", "Term", "MODELS", "get_model", "load_model_spec", "model_from_spec",
+           "parse_term"]
 
 Regressor = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
@@ -100,6 +105,20 @@ class ModelForm:
 
     def equation_terms(self, equation: str) -> tuple[Term, ...]:
         return tuple(t for t in self.terms if t.equation == equation)
+
+    def subset(self, names: Sequence[str], name: str | None = None) -> ModelForm:
+        """The same form restricted to the terms ``names`` (in the form's order).
+
+        Raises
+        ------
+        FitError
+            For a name that is not a term of this form.
+        """
+        for n in names:
+            self.term(n)
+        keep = tuple(t for t in self.terms if t.name in set(names))
+        return replace(self, name=name or f"{self.name}[{','.join(t.name for t in keep)}]",
+                       terms=keep)
 
     def formula(self, equation: str) -> str:
         """The equation as text, e.g. ``"N' = Nb b - Nr r' + ..."``."""
@@ -202,11 +221,196 @@ MODELS: dict[str, ModelForm] = {
 }
 
 
-def get_model(model: str | ModelForm) -> ModelForm:
-    """Look a model form up by name (or pass one through)."""
+def get_model(model: str | ModelForm | Mapping[str, Any]) -> ModelForm:
+    """Look a model form up by name, build one from a spec, or pass one through.
+
+    Parameters
+    ----------
+    model : str, ModelForm or mapping
+        A name from :data:`MODELS`; the path of a ``.toml`` model spec; a spec mapping (see
+        :func:`model_from_spec`); or a :class:`ModelForm`, returned as it is.
+
+    Raises
+    ------
+    FitError
+        For an unknown name or an invalid spec.
+    """
     if isinstance(model, ModelForm):
         return model
+    if isinstance(model, Mapping):
+        return model_from_spec(model)
+    if isinstance(model, str | Path) and str(model) in MODELS:
+        return MODELS[str(model)]
+    if isinstance(model, str | Path) and str(model).endswith(".toml"):
+        return load_model_spec(model)
+    raise FitError(f"unknown model {model!r}; known models: {', '.join(MODELS)} "
+                   "(or give the path of a .toml model spec)")
+
+
+# --- user-defined term sets ----------------------------------------------------------------------
+
+_FACTOR = re.compile(r"\|(?P<abs_var>[bvr])'?\|(?:\^(?P<abs_pow>\d+))?"
+                     r"|(?P<var>[bvr])'?(?:\^(?P<pow>\d+))?"
+                     r"|(?P<one>1)")
+_NAMED = re.compile(r"^\s*(?P<name>[XYN][A-Za-z0-9_]*)\s*=\s*(?P<expr>.+)$")
+
+
+def parse_term(equation: str, text: str) -> Term:
+    """One term from its printed form, e.g. ``"b|b|"``, ``"-r'"``, ``"Nbbr = b^2 r'"``.
+
+    Grammar: an optional name (``NAME =``), an optional sign, then factors separated by spaces
+    or ``*``. A factor is ``b`` (drift angle beta [rad]), ``v`` (v' = -sin(beta)) or ``r``
+    (r'), optionally primed, optionally in absolute-value bars, optionally raised to an
+    integer power (``^3``); ``1`` is the constant. Without a name the coefficient is called
+    after the equation and the factors, each letter repeated by its power: ``"b r'^2"`` in Y
+    is ``Ybrr``, ``"v'^3"`` is ``Yvvv``, ``"1"`` in X is ``X0``.
+
+    Raises
+    ------
+    FitError
+        When the text is not of this form, or mixes b and v.
+    """
+    if equation not in ("X", "Y", "N"):
+        raise FitError(f"unknown equation {equation!r}; use X, Y or N")
+    raw = str(text).strip()
+    name = None
+    named = _NAMED.match(raw)
+    if named:
+        name, raw = named["name"], named["expr"].strip()
+        if name[0] != equation:
+            raise FitError(f"term {text!r}: a coefficient of the {equation} equation must be "
+                           f"named {equation}..., not {name!r}")
+    sign = 1.0
+    if raw[:1] in "+-":
+        sign = -1.0 if raw[0] == "-" else 1.0
+        raw = raw[1:].strip()
+    factors: list[tuple[str, bool, int]] = []
+    pos = 0
+    body = raw.replace("*", " ")
+    while pos < len(body):
+        if body[pos].isspace():
+            pos += 1
+            continue
+        m = _FACTOR.match(body, pos)
+        if m is None or m.end() == pos:
+            raise FitError(f"term {text!r} of equation {equation}: cannot read {body[pos:]!r} "
+                           "(factors are b, v, r, optionally primed, in |bars| and raised to "
+                           "^n; 1 is the constant)")
+        if m["one"]:
+            factors.append(("1", False, 1))
+        elif m["abs_var"]:
+            factors.append((m["abs_var"], True, int(m["abs_pow"] or 1)))
+        else:
+            factors.append((m["var"], False, int(m["pow"] or 1)))
+        pos = m.end()
+    if not factors:
+        raise FitError(f"term {text!r} of equation {equation} is empty")
+    letters = {f[0] for f in factors}
+    if {"b", "v"} <= letters:
+        raise FitError(f"term {text!r} mixes b and v; a model's derivatives are in one basis")
+    if any(p < 1 for _, _, p in factors):
+        raise FitError(f"term {text!r}: powers must be positive integers")
+    if "1" in letters and len(factors) > 1:
+        raise FitError(f"term {text!r}: the constant 1 stands alone")
+    beta_order = sum(p for v, _, p in factors if v in "bv")
+    r_order = sum(p for v, _, p in factors if v == "r")
+    if name is None:
+        name = equation + ("0" if letters == {"1"} else
+                           "".join(v * p for v, _, p in factors))
+    expression = " ".join(_printed(v, a, p) for v, a, p in factors)
+    frozen = tuple(factors)
+
+    def regressor(b: np.ndarray, r: np.ndarray) -> np.ndarray:
+        out = np.ones(np.broadcast(b, r).shape)
+        for var, absolute, power in frozen:
+            if var == "1":
+                continue
+            x = b if var == "b" else (_v(b) if var == "v" else r)
+            out = out * (np.abs(x) if absolute else x) ** power
+        return out
+
+    return Term(name=name, equation=equation, expression=expression, regressor=regressor,
+                sign=sign, r_order=r_order, beta_order=beta_order)
+
+
+def _printed(var: str, absolute: bool, power: int) -> str:
+    if var == "1":
+        return "1"
+    core = var if var == "b" else var + "'"
+    core = f"|{core}|" if absolute else core
+    return core + (f"^{power}" if power > 1 else "")
+
+
+def model_from_spec(spec: Mapping[str, Any]) -> ModelForm:
+    """A model form from a small declarative spec (no code).
+
+    Parameters
+    ----------
+    spec : mapping
+        ``name`` (str), optional ``description``, ``reference``, and for each equation fitted a
+        key ``X``, ``Y`` or ``N`` holding a list of terms in the form :func:`parse_term` reads,
+        e.g. ``{"name": "mine", "Y": ["b", "r'", "b|b|", "b^3"], "N": ["b", "-r'"]}``.
+        The basis is ``"v"`` when the terms are written in v, else ``"beta"``.
+
+    Raises
+    ------
+    FitError
+        For a missing name, no terms, an unreadable term, duplicate coefficient names, or terms
+        in both b and v.
+    """
+    if not isinstance(spec, Mapping):
+        raise FitError("a model spec must be a mapping (a TOML table)")
+    unknown = set(spec) - {"name", "description", "reference", "X", "Y", "N"}
+    if unknown:
+        raise FitError(f"model spec: unknown keys {', '.join(sorted(unknown))} (use name, "
+                       "description, reference, X, Y, N)")
+    name = spec.get("name")
+    if not isinstance(name, str) or not name.strip():
+        raise FitError("model spec: 'name' (a non-empty string) is required")
+    terms: list[Term] = []
+    for eq in ("X", "Y", "N"):
+        entries = spec.get(eq, [])
+        if isinstance(entries, str):
+            entries = [e for e in entries.split(",") if e.strip()]
+        if not isinstance(entries, Sequence):
+            raise FitError(f"model spec {name!r}: {eq} must be a list of terms")
+        terms.extend(parse_term(eq, str(e)) for e in entries)
+    if not terms:
+        raise FitError(f"model spec {name!r}: no terms (give lists X, Y and/or N)")
+    seen: dict[str, str] = {}
+    for t in terms:
+        if t.name in seen:
+            raise FitError(f"model spec {name!r}: two terms are both named {t.name!r} "
+                           f"({seen[t.name]} and {t.expression}); name one explicitly, e.g. "
+                           f"'{t.name}2 = {t.expression}'")
+        seen[t.name] = t.expression
+    uses_v = any("v'" in t.expression for t in terms)
+    uses_b = any(re.search(r"\bb\b", t.expression) for t in terms)
+    if uses_v and uses_b:
+        raise FitError(f"model spec {name!r}: terms use both b and v'; choose one basis")
+    return ModelForm(name=name.strip(), terms=tuple(terms), basis="v" if uses_v else "beta",
+                     description=str(spec.get("description", "user-defined term set")),
+                     reference=str(spec.get("reference", "")))
+
+
+def load_model_spec(path: str | Path) -> ModelForm:
+    """A model form from a TOML file holding a :func:`model_from_spec` spec.
+
+    Raises
+    ------
+    FitError
+        For a missing or unreadable file, or an invalid spec (the message names the file).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FitError(f"{path}: no such model spec file")
     try:
-        return MODELS[model]
-    except KeyError:
-        raise FitError(f"unknown model {model!r}; known models: {', '.join(MODELS)}") from None
+        with path.open("rb") as fh:
+            spec = tomllib.load(fh)
+    except tomllib.TOMLDecodeError as exc:
+        raise FitError(f"{path}: not valid TOML: {exc}") from None
+    spec.setdefault("name", path.stem)
+    try:
+        return model_from_spec(spec)
+    except FitError as exc:
+        raise FitError(f"{path}: {exc}") from None
