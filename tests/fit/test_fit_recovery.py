@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import TRUTH, campaign_of, make_runs, test_matrix
 from numpy.testing import assert_allclose
 
 import captive
 from captive.models import MODELS
+
+from ._synth import TRUTH, campaign_of, make_campaign, make_runs, run_matrix
 
 # Noise-free data are fitted exactly up to rounding: the designs have condition numbers below
 # 1e2, so a least-squares solution is good to ~1e-14; 1e-9 is the issue's tolerance.
@@ -16,7 +17,7 @@ EXACT = 1e-9
 
 
 @pytest.mark.parametrize("model", sorted(MODELS))
-def test_noise_free_recovery_joint(model, make_campaign):
+def test_noise_free_recovery_joint(model):
     result = captive.fit(make_campaign(model), model)
     assert set(result.params.index) == set(TRUTH[model])
     for name, value in TRUTH[model].items():
@@ -25,7 +26,7 @@ def test_noise_free_recovery_joint(model, make_campaign):
 
 
 @pytest.mark.parametrize("model", sorted(MODELS))
-def test_staged_and_joint_agree_noise_free(model, make_campaign):
+def test_staged_and_joint_agree_noise_free(model):
     campaign = make_campaign(model)
     joint = captive.fit(campaign, model)
     staged = captive.fit(campaign, model, staged=True)
@@ -51,7 +52,7 @@ def test_noise_free_recovery_wls_and_rlm(model):
             assert abs(result[name] - value) < EXACT, (method, name)
 
 
-def test_staged_differs_from_joint_with_noise(make_campaign):
+def test_staged_differs_from_joint_with_noise():
     """Not a tautology: with scatter the stages use different runs, so the estimates differ."""
     campaign = make_campaign("inoue1981", noise=0.003, seed=3)
     joint = captive.fit(campaign)
@@ -61,7 +62,7 @@ def test_staged_differs_from_joint_with_noise(make_campaign):
     assert staged.coefficients.at["Nbbr", "stderr"] >= joint.coefficients.at["Nbbr", "stderr"]
 
 
-def test_fixed_coefficients_are_held(make_campaign):
+def test_fixed_coefficients_are_held():
     truth = TRUTH["inoue1981"]
     result = captive.fit(make_campaign("inoue1981"), fixed={"Yr": truth["Yr"], "Nr": 0.055})
     assert result.fixed == {"Yr": truth["Yr"], "Nr": 0.055}
@@ -72,20 +73,20 @@ def test_fixed_coefficients_are_held(make_campaign):
     assert "Yr" not in result.covariance["Y"].index
 
 
-def test_fixing_a_wrong_value_moves_the_others(make_campaign):
+def test_fixing_a_wrong_value_moves_the_others():
     result = captive.fit(make_campaign("inoue1981"), fixed={"Yr": 0.0})
     assert result["Yr"] == 0.0
     assert result.diagnostics.at["Y", "rmse"] > 1e-4       # the misfit shows
     assert result.diagnostics.at["N", "rmse"] < EXACT      # N is untouched
 
 
-def test_fixed_unknown_term_is_an_error(make_campaign):
+def test_fixed_unknown_term_is_an_error():
     with pytest.raises(captive.FitError, match="no term 'Yxyz'"):
         captive.fit(make_campaign("inoue1981"), fixed={"Yxyz": 1.0})
 
 
 def test_ott_only_fits_pure_drift_and_lists_the_rest():
-    ott = [m for m in test_matrix() if m[0] == "OTT"]
+    ott = [m for m in run_matrix() if m[0] == "OTT"]
     result = captive.fit(campaign_of(make_runs("kijima1990", matrix=ott)), "kijima1990")
     assert set(result.params.index) == {"Yb", "Ybb", "Nb", "Nbb"}
     assert set(result.omitted) == {"Yr", "Yrr", "Ybbr", "Ybrr", "Nr", "Nrr", "Nbbr", "Nbrr"}

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-import pytest
 
 from captive.campaign import Campaign, LoadCondition, Ship
 
@@ -59,7 +58,7 @@ RAT_R = [0.2, 0.4, 0.6, 0.8, -0.2, -0.4, -0.6, -0.8]
 RAT_DEG = [-12, -8, -4, 0, 4, 8, 12]
 
 
-def test_matrix(ott_deg=OTT_DEG, rat_r=RAT_R, rat_deg=RAT_DEG):
+def run_matrix(ott_deg=OTT_DEG, rat_r=RAT_R, rat_deg=RAT_DEG):
     """(test, beta_deg, r') of every run: OTT sweep, then RAT at each r' and drift angle."""
     rows = [("OTT", bd, 0.0) for bd in ott_deg]
     rows += [("RAT", bd, rp) for rp in rat_r for bd in rat_deg]
@@ -69,7 +68,7 @@ def test_matrix(ott_deg=OTT_DEG, rat_r=RAT_R, rat_deg=RAT_DEG):
 def make_runs(model="inoue1981", truth=None, matrix=None, noise=0.0, seed=0, se=None):
     """A runs table (newtons) for the model, with Gaussian scatter of ``noise`` (in X', Y', N')."""
     truth = TRUTH[model] if truth is None else truth
-    matrix = test_matrix() if matrix is None else matrix
+    matrix = run_matrix() if matrix is None else matrix
     test = [m[0] for m in matrix]
     bdeg = np.array([m[1] for m in matrix], dtype=float)
     rp = np.array([m[2] for m in matrix], dtype=float)
@@ -92,9 +91,6 @@ def campaign_of(runs, name="synthetic"):
                               rho=RHO, name=name, inertia_corrected=True)
 
 
-@pytest.fixture
-def make_campaign():
+def make_campaign(model="inoue1981", **kwargs):
     """``make_campaign(model, noise=..., seed=..., matrix=..., truth=...) -> Campaign``."""
-    def _make(model="inoue1981", **kwargs):
-        return campaign_of(make_runs(model, **kwargs))
-    return _make
+    return campaign_of(make_runs(model, **kwargs))
