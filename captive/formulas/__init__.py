@@ -1,32 +1,81 @@
 """Approximate formulae for hydrodynamic derivatives, one module per source, and their registry.
 
 Each registered :class:`FormulaSet` records its source, equations, the model form and conventions
-of its outputs, and the range of hull forms it was derived from; :func:`estimate` warns when a
-ship lies outside that range.
+of its outputs, and the range of hull forms it was derived from; :func:`estimate` notes when a
+ship lies outside that range (an extrapolation) and when a quantity a set needs is missing.
+
+=============  ============  ==============================================================
+set            model form    outputs (all L*d system, measured / fluid-force convention)
+=============  ============  ==============================================================
+inoue1981      inoue1981     Yb, Yr, Nb, Nr; beta form, ``N' = Nb b - Nr r'`` (Nr > 0)
+kijima1990     kijima1990    Yb ... Nbrr; beta form, ``N' = Nb b + Nr r' + ...`` (Nr < 0)
+clarke1983     linear        Yb, Yr, Nb, Nr; published in v form, L^2: converted (see module)
+yoshimura2012  mmg_cubic     Yv ... Nrrr, Xvv, Xvvvv; v form
+=============  ============  ==============================================================
+
+Every set reports *measured* derivatives (the fluid force as a captive test measures it, added
+mass inside Y'_r), the convention of :func:`captive.fit.fit`; the MMG-sense Y'_r of Kijima and of
+Yoshimura & Masumoto is available from their modules with ``convention="mmg"``.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
+from ..conventions import mass_scale
 from ..errors import CaptiveError
-from . import inoue1981
+from . import clarke1983, inoue1981, kijima1990, yoshimura2012
+from ._forces import LINEAR_NAMES, model_forces, paper_linear_derivatives
 
-__all__ = ["FormulaSet", "REGISTRY", "Estimate", "estimate", "estimate_all", "register"]
+__all__ = ["FormulaSet", "REGISTRY", "Estimate", "LINEAR_NAMES", "TABLE1_RANGE", "estimate",
+           "estimate_all", "form_parameters", "load_particulars", "model_forces",
+           "paper_linear_derivatives", "particulars_of", "register"]
 
 # Table 1 of Inoue, Hirano & Kijima (1981): the extremes of its ten ships in all conditions.
 TABLE1_RANGE = {"C_B": (0.49, 0.84), "L/B": (4.49, 6.82), "B/d": (2.37, 6.25),
                 "tau/d_m": (0.0, 0.70)}
+# The same hulls, for formulae published for even keel only.
+EVEN_KEEL_RANGE = {**TABLE1_RANGE, "tau/d_m": (0.0, 0.0)}
+
+_TABLE1_NOTE = "Table 1 of Inoue, Hirano & Kijima (1981): ten 2.5 m models A-J, all conditions"
 
 
 @dataclass(frozen=True)
 class FormulaSet:
     """A registered set of approximate formulae.
 
-    ``compute(particulars)`` takes a mapping with ``L, B, d_m, C_B, trim`` (and, where a set needs
-    them, ``mass_prime``, ``x_G``) and returns ``{coefficient name: value}``.
+    Attributes
+    ----------
+    name : str
+    source : str
+        The publication.
+    equations : str
+        Equation numbers or a description of the formulae used.
+    model : str
+        The model form (:data:`captive.models.MODELS`) whose names and signs the outputs use.
+    compute : callable
+        ``compute(particulars) -> {coefficient name: value}``; ``particulars`` is a mapping with
+        ``L, B, d_m, C_B, trim`` and, where a set needs it, ``mass_prime``.
+    system : {"L*d", "L^2"}
+        Non-dimensional system of the outputs.
+    basis : {"beta", "v"}
+        Derivatives with respect to beta [rad] or to v' = -sin(beta).
+    added_mass : {"measured", "mmg"}
+        Convention of Y'_r (and X'_vr).
+    valid_range : mapping
+        ``{parameter: (low, high)}`` over ``C_B, L/B, B/d, tau/d_m``: the hull forms the set
+        was derived from.
+    range_source : str
+        Where ``valid_range`` comes from.
+    needs : tuple of str
+        Particulars beyond ``L, B, d_m, C_B, trim`` the set uses (e.g. ``"mass_prime"``).
+    notes : callable, optional
+        ``notes(particulars) -> list of str``: remarks on this estimate (a missing quantity
+        replaced, a formula applied beyond its kind of ship...).
     """
 
     name: str
@@ -38,22 +87,30 @@ class FormulaSet:
     basis: str = "beta"
     added_mass: str = "measured"
     valid_range: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    range_source: str = ""
+    needs: tuple[str, ...] = ()
+    notes: Callable[[Mapping[str, Any]], list[str]] | None = None
 
     def out_of_range(self, particulars: Mapping[str, Any]) -> list[str]:
         """Descriptions of the hull-form parameters outside the set's range."""
-        values = _form_parameters(particulars)
+        values = form_parameters(particulars)
         notes = []
         for key, (lo, hi) in self.valid_range.items():
             v = values[key]
-            if not lo <= v <= hi:
-                notes.append(f"{key} = {v:.3g} is outside {lo:g}-{hi:g}, the range {self.name} "
-                             "was derived from: the estimate is an extrapolation")
+            if not lo - 1e-12 <= v <= hi + 1e-12:
+                if lo == hi:
+                    notes.append(f"{key} = {v:.3g}, but {self.name} was derived for {key} = "
+                                 f"{lo:g} only: the estimate is an extrapolation")
+                else:
+                    notes.append(f"{key} = {v:.3g} is outside {lo:g}-{hi:g}, the range "
+                                 f"{self.name} was derived from: the estimate is an "
+                                 "extrapolation")
         return notes
 
 
 @dataclass(frozen=True)
 class Estimate:
-    """Formula values for one ship and condition, with any out-of-range notes."""
+    """Formula values for one ship and condition, with any notes (out of range, missing data)."""
 
     formula_set: str
     values: dict[str, float]
@@ -64,19 +121,54 @@ REGISTRY: dict[str, FormulaSet] = {}
 
 
 def register(formula_set: FormulaSet) -> FormulaSet:
+    """Add a formula set to :data:`REGISTRY` (replacing one of the same name)."""
     REGISTRY[formula_set.name] = formula_set
     return formula_set
 
 
-def _form_parameters(p: Mapping[str, Any]) -> dict[str, float]:
+def form_parameters(p: Mapping[str, Any]) -> dict[str, float]:
+    """``C_B``, ``L/B``, ``B/d``, ``tau/d_m`` of a mapping of particulars."""
     return {"C_B": p["C_B"], "L/B": p["L"] / p["B"], "B/d": p["B"] / p["d_m"],
-            "tau/d_m": p.get("trim", 0.0) / p["d_m"]}
+            "tau/d_m": (p.get("trim") or 0.0) / p["d_m"]}
 
 
-def _particulars(source: Any) -> Mapping[str, Any]:
-    if hasattr(source, "particulars"):
-        return source.particulars()
-    return source
+def particulars_of(source: Any) -> dict[str, Any]:
+    """The particulars of a campaign, or a mapping completed with ``mass_prime`` and ``k``.
+
+    A mapping needs ``L, B, d_m, C_B`` [m, m, m, -]; ``trim`` [m] defaults to 0; ``mass_prime``
+    is taken as given or made from ``mass`` [kg] and ``rho`` [kg/m^3].
+    """
+    p = dict(source.particulars() if hasattr(source, "particulars") else source)
+    missing = [k for k in ("L", "B", "d_m", "C_B") if p.get(k) is None]
+    if missing:
+        raise CaptiveError(f"particulars lack {', '.join(missing)} (need L, B, d_m, C_B)")
+    p.setdefault("trim", 0.0)
+    p["trim"] = p["trim"] or 0.0
+    if p.get("mass_prime") is None and p.get("mass") is not None and p.get("rho"):
+        p["mass_prime"] = p["mass"] / mass_scale("L*d", p["rho"], p["L"], p["d_m"])
+    p.setdefault("mass_prime", None)
+    p.setdefault("k", 2.0 * p["d_m"] / p["L"])
+    return p
+
+
+def load_particulars(path: str | Path) -> dict[str, Any]:
+    """Particulars of a ship in one condition from a ``campaign.toml`` (runs not needed).
+
+    ``path`` is the TOML file or a directory holding ``campaign.toml``; its ``[ship]``,
+    ``[condition]`` and ``[water]`` tables are read and validated as for a campaign.
+    """
+    from ..campaign import _particulars_from_toml, _read_toml  # one schema, one validation
+
+    path = Path(path)
+    toml_path = path / "campaign.toml" if path.is_dir() else path
+    meta = _read_toml(toml_path)
+    ship, condition, rho, _, name = _particulars_from_toml(meta, toml_path)
+    return particulars_of({
+        "name": name or (path.name if path.is_dir() else path.stem),
+        "ship": ship.name, "condition": condition.label, "L": ship.L, "B": ship.B,
+        "d_m": condition.d_m, "trim": condition.trim, "C_B": condition.C_B,
+        "mass": condition.mass, "x_G": condition.x_G, "rho": rho,
+        "trim_ratio": condition.trim / condition.d_m})
 
 
 def estimate(name: str, source: Any) -> Estimate:
@@ -85,13 +177,49 @@ def estimate(name: str, source: Any) -> Estimate:
         fs = REGISTRY[name]
     except KeyError:
         raise CaptiveError(f"unknown formula set {name!r}; known: {', '.join(REGISTRY)}") from None
-    p = _particulars(source)
-    return Estimate(name, fs.compute(p), tuple(fs.out_of_range(p)))
+    p = particulars_of(source)
+    values = {k: float(v) for k, v in fs.compute(p).items()}
+    notes = list(fs.notes(p)) if fs.notes is not None else []
+    notes += fs.out_of_range(p)
+    return Estimate(name, values, tuple(notes))
 
 
 def estimate_all(source: Any) -> dict[str, Estimate]:
     """Every registered formula set for a campaign (or a mapping of particulars)."""
     return {name: estimate(name, source) for name in REGISTRY}
+
+
+# --- the sets ---------------------------------------------------------------------------------
+
+def _displacement_mass_prime(p: Mapping[str, Any]) -> float:
+    # m' of the displaced water: rho C_B L B d / (0.5 rho L^2 d) = 2 C_B B / L
+    return 2.0 * p["C_B"] * p["B"] / p["L"]
+
+
+def _mass_prime(p: Mapping[str, Any]) -> float:
+    m = p.get("mass_prime")
+    return float(m) if m is not None and math.isfinite(m) else _displacement_mass_prime(p)
+
+
+# The trimmed conditions of Table 1 (ballast, trimmed by the stern): the hulls Kijima's trim
+# factors can have been fitted on. x = C_B B/L, e = d(1 - C_B)/B.
+_BALLAST_TRIM_RANGE = {"C_B B/L": (0.075, 0.175), "d(1-C_B)/B": (0.032, 0.118)}
+
+
+def _kijima_notes(p: Mapping[str, Any]) -> list[str]:
+    notes = []
+    if p.get("mass_prime") is None:
+        notes.append(f"kijima1990 Yr = m' - 1.5 C_B B/L needs m', but no mass is given: used "
+                     f"the displaced mass, m' = 2 C_B B/L = {_displacement_mass_prime(p):.4g}")
+    if p.get("trim"):
+        values = {"C_B B/L": p["C_B"] * p["B"] / p["L"],
+                  "d(1-C_B)/B": p["d_m"] * (1 - p["C_B"]) / p["B"]}
+        for key, (lo, hi) in _BALLAST_TRIM_RANGE.items():
+            if not lo <= values[key] <= hi:
+                notes.append(f"kijima1990 trim factors: {key} = {values[key]:.3g} is outside "
+                             f"{lo:g}-{hi:g}, that of the trimmed ballast conditions of Table 1: "
+                             "the trimmed values are an extrapolation")
+    return notes
 
 
 register(FormulaSet(
@@ -103,4 +231,48 @@ register(FormulaSet(
     compute=lambda p: inoue1981.linear_derivatives(p["L"], p["B"], p["d_m"], p["C_B"],
                                                    p.get("trim", 0.0)),
     valid_range=TABLE1_RANGE,
+    range_source=_TABLE1_NOTE,
+))
+
+register(FormulaSet(
+    name="kijima1990",
+    source="K. Kijima, T. Katsuno, Y. Nakiri, Y. Furukawa, On the manoeuvring performance of a "
+           "ship with the parameter of loading condition, J. Soc. Naval Arch. Japan 168, 1990",
+    equations="even-keel regressions of the linear and non-linear derivatives, trim factors "
+              "(Y'_r reported as measured: Kijima's Y'_r - m'_x = m' - 1.5 C_B B/L)",
+    model="kijima1990",
+    compute=lambda p: kijima1990.derivatives(p["L"], p["B"], p["d_m"], p["C_B"],
+                                             p.get("trim", 0.0), mass_prime=_mass_prime(p)),
+    valid_range=TABLE1_RANGE,
+    range_source=_TABLE1_NOTE + " (Kijima's own data set was not available to check)",
+    needs=("mass_prime",),
+    notes=_kijima_notes,
+))
+
+register(FormulaSet(
+    name="clarke1983",
+    source="D. Clarke, P. Gedling, G. Hine, The application of manoeuvring criteria in hull "
+           "design using linear theory, Trans. RINA 125, 1983",
+    equations="linear velocity derivatives Y'_v, Y'_r, N'_v, N'_r (L^2, v form), reported in "
+              "model form linear: Yb = -Y'_v L/d, Yr = Y'_r L/d, Nb = -N'_v L/d, "
+              "Nr = -N'_r L/d",
+    model="linear",
+    compute=lambda p: clarke1983.linear_form_derivatives(p["L"], p["B"], p["d_m"], p["C_B"]),
+    valid_range=EVEN_KEEL_RANGE,
+    range_source="even keel; hull-form range of Table 1 of Inoue et al. (1981) used as a "
+                 "stand-in (Clarke's own data range was not available)",
+))
+
+register(FormulaSet(
+    name="yoshimura2012",
+    source="Y. Yoshimura, Y. Masumoto, Hydrodynamic database and manoeuvring prediction method "
+           "with medium high-speed merchant ships and fishing vessels, MARSIM 2012",
+    equations="MMG hull derivatives to third order in v' and r', X'_vv, X'_vvvv "
+              "(Y'_r reported as measured: Y'_r - m'_x = 0.5 C_B B/L)",
+    model="mmg_cubic",
+    basis="v",
+    compute=lambda p: yoshimura2012.derivatives(p["L"], p["B"], p["d_m"], p["C_B"]),
+    valid_range=EVEN_KEEL_RANGE,
+    range_source="even keel; hull-form range of Table 1 of Inoue et al. (1981) used as a "
+                 "stand-in (the database's own range was not available)",
 ))

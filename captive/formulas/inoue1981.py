@@ -12,10 +12,19 @@ References
 
 from __future__ import annotations
 
-import numpy as np
+from collections.abc import Mapping
 
-__all__ = ["cross_flow_yb", "lifting_surface_derivatives", "linear_derivatives",
-           "trim_factors"]
+import numpy as np
+import numpy.typing as npt
+
+from ._forces import model_forces
+
+__all__ = ["NONLINEAR_NAMES", "combined_formula", "cross_flow_yb", "even_keel_derivatives",
+           "lifting_surface_derivatives", "linear_derivatives", "trim_factors"]
+
+#: The non-linear derivatives of eq (3-2), names of model form ``inoue1981``. The paper gives
+#: them only as charts (Figs 3.1-3.6), which the scan lost.
+NONLINEAR_NAMES = ("Ybb", "Ybr", "Yrr", "Nrr", "Nrrb", "Nbbr")
 
 
 def lifting_surface_derivatives(length: float, draft: float,
@@ -54,7 +63,7 @@ def cross_flow_yb(length: float, breadth: float, draft: float,
 
 
 def trim_factors(length: float, breadth: float, draft: float, block_coefficient: float,
-                 trim: float) -> dict[str, float]:
+                 trim: float, lever: float | None = None) -> dict[str, float]:
     """Ratios of trimmed to even-keel linear derivatives, eq. (4-22).
 
     ``Y'_b: 1 + 2t/3``; ``N'_b: 1 - 0.27 t / l_b`` with ``l_b = N'_b(0) / Y'_b(0)``;
@@ -62,14 +71,41 @@ def trim_factors(length: float, breadth: float, draft: float, block_coefficient:
 
     Parameters
     ----------
+    length, breadth, draft : float
+        L, B and the mean draft d_m. [m]
+    block_coefficient : float
+        C_B.
     trim : float
         Trim by the stern, d_aft - d_fore. [m]
+    lever : float, optional
+        l_b = N'_b(0) / Y'_b(0), the lever of the drift force as a fraction of L. By default
+        from the even-keel formulae (3-1), as in the paper's section 5; pass a measured
+        even-keel ratio to draw the (4-22) line through measured ratios (Figs 4.20-4.23).
     """
     t = trim / draft
-    even = _even_keel(length, breadth, draft, block_coefficient)
-    lever = even["Nb"] / even["Yb"]                              # l_b, fraction of L
-    return {"Yb": 1.0 + 2.0 * t / 3.0, "Yr": 1.0 + 0.80 * t,
-            "Nb": 1.0 - 0.27 * t / lever, "Nr": 1.0 + 0.30 * t}
+    if lever is None:
+        even = _even_keel(length, breadth, draft, block_coefficient)
+        lever = even["Nb"] / even["Yb"]                          # l_b, fraction of L
+    return {"Yb": 1.0 + 2.0 * t / 3.0,                           # (4-22)
+            "Yr": 1.0 + 0.80 * t,
+            "Nb": 1.0 - 0.27 * t / lever,
+            "Nr": 1.0 + 0.30 * t}
+
+
+def even_keel_derivatives(length: float, breadth: float, draft: float,
+                          block_coefficient: float) -> dict[str, float]:
+    """Even-keel linear derivatives, eq. (3-1).
+
+    ``Y'_b = pi k/2 + 1.4 C_B B/L``, ``Y'_r = pi k/4``, ``N'_b = k``, ``N'_r = 0.54 k - k^2``:
+    L*d system, beta form, the paper's positive N'_r, measured (fluid-force) convention.
+
+    Notes
+    -----
+    (3-1) keeps the lifting-surface values (2-3) except Y'_b, replaced by (2-4), and N'_r,
+    "corrected to let agree with the measured results" by the -k^2 term.
+    """
+    return {name: float(v) for name, v in
+            _even_keel(length, breadth, draft, block_coefficient).items()}
 
 
 def _even_keel(length: float, breadth: float, draft: float,
@@ -112,3 +148,52 @@ def linear_derivatives(length: float, breadth: float, draft: float, block_coeffi
         return {name: float(v) for name, v in even.items()}
     factors = trim_factors(length, breadth, draft, block_coefficient, trim)
     return {name: float(even[name] * factors[name]) for name in even}
+
+
+def combined_formula(beta: npt.ArrayLike, r_prime: npt.ArrayLike, length: float,
+                     breadth: float, draft: float, block_coefficient: float, trim: float = 0.0,
+                     nonlinear: Mapping[str, float] | None = None) -> dict[str, np.ndarray]:
+    """Lateral force and yaw moment from the paper's combined formula of section 5.
+
+    ::
+
+        Y' = [pi k/2 + f](1 + 2t/3) b + (pi k/4)(1 + 0.8 t) r'
+             + Y'_bb b|b| + Y'_br b|r'| + Y'_rr r'|r'|
+        N' = k (1 - 0.27 t / l_b) b - (0.54 k - k^2)(1 + 0.30 t) r'
+             + N'_rr r'|r'| + (N'_rrb r' + N'_bbr b) b r'
+
+    with ``f = 1.4 C_B B/L``, ``t = tau/d_m`` and ``l_b = k / (pi k/2 + f)``: the linear
+    derivatives of (3-1) with the trim factors of (4-22), and the non-linear terms of (3-2).
+    The forces are evaluated with the ``inoue1981`` model form of :mod:`captive.models`.
+
+    Parameters
+    ----------
+    beta : array_like
+        Drift angle. [rad]
+    r_prime : array_like
+        Non-dimensional yaw rate r' = r L / U.
+    length, breadth, draft : float
+        L, B, mean draft d_m. [m]
+    block_coefficient : float
+        C_B.
+    trim : float
+        Trim by the stern, d_aft - d_fore. [m]
+    nonlinear : mapping, optional
+        ``Ybb, Ybr, Yrr, Nrr, Nrrb, Nbbr`` (any subset; the rest count as zero). The paper
+        reads them from its Figs 3.1-3.6, lost in the scan, so there is no default: without
+        them the result is the linear part of the formula only.
+
+    Returns
+    -------
+    dict
+        ``Y_prime``, ``N_prime``: L*d system, fluid force (measured convention).
+    """
+    coefficients: dict[str, float] = dict(
+        linear_derivatives(length, breadth, draft, block_coefficient, trim))
+    for name, value in (nonlinear or {}).items():
+        if name not in NONLINEAR_NAMES:
+            raise ValueError(f"unknown non-linear derivative {name!r} of eq (3-2); "
+                             f"use {', '.join(NONLINEAR_NAMES)}")
+        coefficients[name] = float(value)
+    forces = model_forces("inoue1981", coefficients, beta, r_prime)
+    return {"Y_prime": forces["Y_prime"], "N_prime": forces["N_prime"]}

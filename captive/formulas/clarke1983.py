@@ -1,0 +1,81 @@
+"""Linear derivatives of Clarke, Gedling & Hine (1983), from regression on captive-test data.
+
+Clarke et al. publish velocity derivatives in the SNAME/ITTC prime ("L^2") system, with respect to
+v' = v/U, SNAME signs::
+
+    Y'_v = -S (1 + 0.40 C_B B/d)
+    Y'_r = -S (-0.5 + 2.2 B/L - 0.080 B/d)
+    N'_v = -S (0.5 + 2.4 d/L)
+    N'_r = -S (0.25 + 0.039 B/d - 0.56 B/L)          S = pi (d/L)^2
+
+The regressions were made on rotating-arm and planar-motion data of the whole fluid force, so
+Y'_r is a measured (fluid-force) derivative: it has the added-mass part in it.
+
+How the registry reports them. The formula set ``clarke1983`` maps onto model form ``linear`` of
+:mod:`captive.models` (``Y' = Yb b + Yr r'``, ``N' = Nb b - Nr r'``, the names and signs of the
+1981 paper) so that its keys are the model form's names, in the L*d system:
+``Yb = -Y'_v L/d``, ``Yr = Y'_r L/d``, ``Nb = -N'_v L/d``, ``Nr = -N'_r L/d``. A derivative in
+v' turns into one in beta by the sign rule of :func:`captive.conventions.v_derivative_to_beta`
+(exact for linear terms), the system by :func:`captive.conventions.convert_nondim`.
+:func:`linear_derivatives` gives the published form.
+
+References
+----------
+.. [1] D. Clarke, P. Gedling, G. Hine, "The application of manoeuvring criteria in hull design
+   using linear theory", Trans. RINA 125, 1983, pp. 45-68.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..conventions import convert_nondim, v_derivative_to_beta
+
+__all__ = ["linear_derivatives", "linear_form_derivatives"]
+
+
+def linear_derivatives(length: float, breadth: float, draft: float, block_coefficient: float,
+                       system: str = "L^2") -> dict[str, float]:
+    """Clarke et al. (1983) linear velocity derivatives, as published.
+
+    Parameters
+    ----------
+    length, breadth, draft : float
+        L, B and mean draft d. [m]
+    block_coefficient : float
+        C_B.
+    system : {"L^2", "L*d"}
+        Non-dimensional system of the result: the paper's L^2 (default), or L*d (each value
+        times L/d).
+
+    Returns
+    -------
+    dict
+        ``Yv, Yr, Nv, Nr``: derivatives in v' = v/U (Yv, Nv, Nr negative for a normal hull),
+        measured (fluid-force) convention.
+    """
+    s = np.pi * (draft / length) ** 2
+    b_l, b_d, d_l = breadth / length, breadth / draft, draft / length
+    values = {"Yv": -s * (1.0 + 0.40 * block_coefficient * b_d),
+              "Yr": -s * (-0.5 + 2.2 * b_l - 0.080 * b_d),
+              "Nv": -s * (0.5 + 2.4 * d_l),
+              "Nr": -s * (0.25 + 0.039 * b_d - 0.56 * b_l)}
+    return {name: float(convert_nondim(v, "L^2", system, length=length, draft=draft))
+            for name, v in values.items()}
+
+
+def linear_form_derivatives(length: float, breadth: float, draft: float,
+                            block_coefficient: float) -> dict[str, float]:
+    """Clarke et al. (1983) in the names and signs of model form ``linear``, L*d system.
+
+    Returns
+    -------
+    dict
+        ``Yb, Yr, Nb, Nr``: ``Y' = Yb b + Yr r'``, ``N' = Nb b - Nr r'`` (b = beta [rad]; Nr
+        positive for a normal hull), measured convention.
+    """
+    v = linear_derivatives(length, breadth, draft, block_coefficient, system="L*d")
+    return {"Yb": float(v_derivative_to_beta(v["Yv"], 1)),
+            "Yr": v["Yr"],
+            "Nb": float(v_derivative_to_beta(v["Nv"], 1)),
+            "Nr": -v["Nr"]}                       # model form linear: N' = ... - Nr r'

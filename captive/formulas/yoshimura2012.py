@@ -1,0 +1,93 @@
+"""Hull derivatives of Yoshimura & Masumoto (2012) for the MMG standard model.
+
+The derivatives are those of model form ``mmg_cubic`` (:mod:`captive.models`): polynomials in
+v' = v/U = -sin(beta) and r', L*d system::
+
+    Y'_v = -(pi k/2 + 1.4 x)          Y'_r = m'_x + 0.5 x
+    Y'_vvv = -0.185 L/B + 0.48        Y'_vvr = -0.75
+    Y'_vrr = -(0.26 (1 - C_B) L/B + 0.11)          Y'_rrr = -0.051
+    N'_v = -k                         N'_r = -0.54 k + k^2
+    N'_vvv = -(-0.69 C_B + 0.66)      N'_vvr = 1.55 x - 0.76
+    N'_vrr = -0.075 (1 - C_B) L/B - 0.098          N'_rrr = 0.25 x - 0.056
+    X'_vv = 1.15 x - 0.18             X'_vvvv = -6.68 x + 1.1
+
+with ``x = C_B B/L`` and ``k = 2d/L``. Their Y'_r is the MMG hull derivative (``(m + m_x) u r`` on
+the left of the equation of motion); the measured (fluid-force) derivative is
+``Y'_r - m'_x = 0.5 x``, which is what this module returns by default.
+
+Notes
+-----
+One public implementation writes N'_r = -k (0.54 + k), i.e. ``-0.54 k - k^2``; DOMAIN.md and the
+Kijima 1990 and Inoue 1981 (3-1) formulae it descends from have ``-0.54 k + k^2``, used here.
+The same implementation also carries X'_vr and X'_rr regressions, which are not in the set
+transcribed in DOMAIN.md and are left out here (the formula set gives no X'_0, X'_vr, X'_rr).
+The formulae are for even keel.
+
+References
+----------
+.. [1] Y. Yoshimura, Y. Masumoto, "Hydrodynamic database and manoeuvring prediction method with
+   medium high-speed merchant ships and fishing vessels", MARSIM 2012.
+.. [2] H. Yasukawa, Y. Yoshimura, "Introduction of MMG standard method for ship maneuvering
+   predictions", J. Mar. Sci. Technol. 20, 2015.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["NAMES", "derivatives"]
+
+#: Coefficient names, a subset of model form ``mmg_cubic``.
+NAMES = ("Yv", "Yr", "Yvvv", "Yvvr", "Yvrr", "Yrrr", "Nv", "Nr", "Nvvv", "Nvvr", "Nvrr",
+         "Nrrr", "Xvv", "Xvvvv")
+
+
+def derivatives(length: float, breadth: float, draft: float, block_coefficient: float, *,
+                added_mass_x: float | None = None,
+                convention: str = "measured") -> dict[str, float]:
+    """Yoshimura & Masumoto (2012) hull derivatives, even keel.
+
+    Parameters
+    ----------
+    length, breadth, draft : float
+        L, B and mean draft d. [m]
+    block_coefficient : float
+        C_B.
+    added_mass_x : float, optional
+        m'_x (L*d system); needed only for ``convention="mmg"``.
+    convention : {"measured", "mmg"}
+        ``"measured"`` (default): Y'_r = 0.5 C_B B/L, the fluid-force derivative; ``"mmg"``:
+        the published Y'_r = m'_x + 0.5 C_B B/L. The other derivatives are the same in both.
+
+    Returns
+    -------
+    dict
+        :data:`NAMES`: v form, L*d system (Yv, Nv, Nr negative for a normal hull).
+    """
+    if convention not in ("measured", "mmg"):
+        raise ValueError(f"unknown convention {convention!r}; use 'measured' or 'mmg'")
+    k = 2.0 * draft / length
+    x = block_coefficient * breadth / length
+    l_b = length / breadth
+    yr = 0.5 * x
+    if convention == "mmg":
+        if added_mass_x is None:
+            raise ValueError("the MMG Y'_r = m'_x + 0.5 C_B B/L needs the added mass m'_x "
+                             "(added_mass_x)")
+        yr += added_mass_x
+    return {
+        "Yv": float(-(np.pi * k / 2.0 + 1.4 * x)),
+        "Yr": float(yr),
+        "Yvvv": -0.185 * l_b + 0.48,
+        "Yvvr": -0.75,
+        "Yvrr": -(0.26 * (1.0 - block_coefficient) * l_b + 0.11),
+        "Yrrr": -0.051,
+        "Nv": -k,
+        "Nr": -0.54 * k + k**2,
+        "Nvvv": -(-0.69 * block_coefficient + 0.66),
+        "Nvvr": 1.55 * x - 0.76,
+        "Nvrr": -0.075 * (1.0 - block_coefficient) * l_b - 0.098,
+        "Nrrr": 0.25 * x - 0.056,
+        "Xvv": 1.15 * x - 0.18,
+        "Xvvvv": -6.68 * x + 1.1,
+    }
