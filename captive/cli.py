@@ -43,10 +43,33 @@ def _parser() -> argparse.ArgumentParser:
 
     f = sub.add_parser("fit", help="fit a model form to a campaign and print the coefficients")
     f.add_argument("path", help="campaign directory (campaign.toml + runs.csv)")
-    f.add_argument("--model", default="inoue1981", choices=sorted(MODELS),
-                   help="model form (default: inoue1981)")
+    f.add_argument("--model", default="inoue1981", metavar="NAME|SPEC.toml", type=_model_arg,
+                   help=f"model form: one of {', '.join(sorted(MODELS))}, or a .toml term-list "
+                        "spec (default: inoue1981)")
+    f.add_argument("--method", default="ols", choices=("ols", "wls", "rlm"),
+                   help="ordinary, weighted (by the runs' X_se/Y_se/N_se) or robust least "
+                        "squares (default: ols)")
+    f.add_argument("--staged", action="store_true",
+                   help="pure-drift terms from the OTT runs, frozen, then r' terms from RAT")
+    f.add_argument("--robust-norm", default="huber",
+                   choices=("huber", "tukey", "hampel", "andrews"),
+                   help="M-estimator norm for --method rlm (default: huber)")
+    f.add_argument("--fix", action="append", default=[], metavar="NAME=VALUE",
+                   help="hold a coefficient at a value (repeatable)")
     f.add_argument("--json", metavar="FILE|-", help="write the result as JSON to FILE, or to "
                    "stdout with '-' (then no table is printed)")
+
+    cm = sub.add_parser("compare-models",
+                        help="compare model forms and power ladders by AIC, BIC and "
+                             "leave-one-out CV")
+    cm.add_argument("path", help="campaign directory (campaign.toml + runs.csv)")
+    cm.add_argument("--model", action="append", default=[], metavar="NAME|SPEC.toml",
+                    type=_model_arg,
+                    help="candidate (repeatable; default: every named form and the ladder "
+                         "order1, order2, order3, order2+3, order5)")
+    cm.add_argument("--method", default="ols", choices=("ols", "wls"),
+                    help="fitting method (default: ols)")
+    cm.add_argument("--json", metavar="FILE|-", help="write JSON to FILE, or to stdout with '-'")
 
     m = sub.add_parser("formulas", help="evaluate the approximate formulae for a campaign")
     m.add_argument("path", help="campaign directory")
@@ -104,7 +127,8 @@ def _formula_values(campaign: Campaign) -> dict[str, dict[str, float]]:
 
 def _cmd_fit(args: argparse.Namespace) -> int:
     campaign = load_campaign(args.path)
-    result = fit(campaign, model=args.model)
+    result = fit(campaign, model=args.model, method=args.method, staged=args.staged,
+                 fixed=_fixed_values(args.fix), robust_norm=args.robust_norm)
     if args.json:
         _write_json(args.json, result.to_dict())
     if args.json != "-":
@@ -119,7 +143,9 @@ def _fit_table(campaign: Campaign, result: FitResult) -> str:
     level = f"{100 * (1 - result.alpha):g} % CI"
     head = [f"campaign {campaign.name}: ship {campaign.ship.name}, {c.label or 'condition'} "
             f"(d_m = {c.d_m:g} m, trim = {c.trim:g} m, C_B = {c.C_B:g}, k = {campaign.k:.4f})",
-            f"model {result.model}: {result.n_runs} runs, OLS; {result.conventions.system} system,"
+            f"model {result.model}: {result.n_runs} runs, "
+            f"{result.method.upper()}{' staged' if result.staged else ''}; "
+            f"{result.conventions.system} system,"
             f" derivatives in {result.conventions.basis}, {result.conventions.added_mass} "
             "(fluid-force) derivatives",
             f"inertia removed: {result.conventions.inertia_removed}", ""]
@@ -135,6 +161,12 @@ def _fit_table(campaign: Campaign, result: FitResult) -> str:
         lines.append(line)
     for name, why in result.omitted.items():
         lines.append(f"{name:<7}  left out: {why}")
+    for name in result.fixed:
+        lines.append(f"{name:<7}  fixed (not estimated)")
+    for eq, runs in result.downweighted.items():
+        if runs:
+            lines.append(f"{eq}: down-weighted runs: "
+                         + ", ".join(f"{k} ({v:.2f})" for k, v in runs.items()))
     lines += ["", f"{'eq':<4}{'n':>5}{'rmse':>11}{'r2 (centred)':>14}{'cond':>10}"]
     for eq, d in result.diagnostics.iterrows():
         lines.append(f"{eq:<4}{int(d['n']):>5}{d['rmse']:>11.3g}{d['r2_centred']:>14.5f}"
@@ -143,6 +175,40 @@ def _fit_table(campaign: Campaign, result: FitResult) -> str:
         for note in est.notes:
             lines.append(f"note: {note}")
     return "\n".join(lines)
+
+
+def _model_arg(value: str) -> str:
+    """A model name, or the path of a .toml term-list spec (checked when it is loaded)."""
+    if value in MODELS or value.endswith(".toml"):
+        return value
+    raise argparse.ArgumentTypeError(f"invalid choice: {value!r} (choose from "
+                                     f"{', '.join(sorted(MODELS))}, or a .toml model spec)")
+
+
+def _fixed_values(items: Sequence[str]) -> dict[str, float]:
+    fixed = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        try:
+            fixed[name.strip()] = float(value)
+        except ValueError:
+            sep = ""
+        if not sep or not name.strip():
+            raise _UsageError(f"captive fit: --fix {item!r}: expected NAME=VALUE, "
+                              "e.g. --fix Yr=0.05")
+    return fixed
+
+
+def _cmd_compare_models(args: argparse.Namespace) -> int:
+    from .selection import compare_models
+
+    campaign = load_campaign(args.path)
+    comparison = compare_models(campaign, args.model or None, method=args.method)
+    if args.json:
+        _write_json(args.json, comparison.to_dict())
+    if args.json != "-":
+        print(comparison.summary())
+    return EXIT_OK
 
 
 def _cmd_formulas(args: argparse.Namespace) -> int:
@@ -166,6 +232,7 @@ def _cmd_formulas(args: argparse.Namespace) -> int:
 
 
 _COMMANDS = {"fit": _cmd_fit, "formulas": _cmd_formulas}
+_COMMANDS["compare-models"] = _cmd_compare_models
 
 
 if __name__ == "__main__":  # pragma: no cover

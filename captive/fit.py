@@ -250,7 +250,7 @@ class FitResult:
         return pd.DataFrame(out)
 
     def _quantile(self, eq: str, alpha: float) -> float:
-        if self.method == "rlm":
+        if self.method.startswith("rlm"):
             return float(stats.norm.ppf(1 - alpha / 2))
         df = float(self.diagnostics.at[eq, "df_resid"]) if "df_resid" in self.diagnostics \
             else np.inf
