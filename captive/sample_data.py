@@ -1,17 +1,39 @@
 """Synthetic sample campaigns: the generator behind ``sample_runs/``.
 
-The data are SYNTHETIC, not measurements. Each campaign is made from truth coefficients in the
-Inoue 1981 form for Y' and N' and the MMG form for X' (written to ``truth.json`` beside it), a
-test matrix such as a tank would run at Froude number 0.06, rigid-body inertia added back into
-the RAT readings as a dynamometer would see it, and Gaussian scatter of about 1.5 % of each
-force's range. A seed makes it exact: ``python -m captive.sample_data sample_runs`` regenerates
-the folder byte for byte.
+The data are SYNTHETIC, not measurements. They follow the test programme of Inoue, Hirano &
+Kijima (1981): the ten 2.5 m models A-J of its Table 1 at full, half (where listed), ballast and
+ballast-trimmed load, and the two Series 60 models of its Table 2 at their drafts and trims, each
+with an oblique towing sweep (beta = 0 to +-20 deg) and rotating arm runs (r' = 0.2-0.8 at beta =
+-12 to 12 deg) at Froude number 0.06.
+
+Truth coefficients (written to ``truth.json`` beside each campaign) mimic real hulls:
+
+- linear derivatives: Inoue (3-1) with the trim factors (4-22)
+  (:func:`captive.formulas.inoue1981.linear_derivatives`), times a deviation of a few per cent
+  that belongs to the ship (the same in all its load conditions), so that the paper's findings
+  hold in the data: Y'_b rises with k at about pi/2 across one ship's conditions, on a line of
+  its own, and the other linear derivatives lie near one line in k for all ships;
+- non-linear derivatives of the Inoue form (3-2): the Kijima 1990 regressions (DOMAIN.md
+  section 5) mapped onto it (:func:`kijima_nonlinear`), times a ship's deviation of about 10 %;
+- X' in the MMG form, measured convention (:func:`surge_coefficients`).
+
+The readings are the forces of those coefficients at each run's speed, with the rigid-body inertia
+a dynamometer sees in a steady turn added back, and Gaussian scatter of 1-2.5 % of each force's
+range (DOMAIN.md section 7). Everything is seeded: ``python -m captive.sample_data sample_runs``
+regenerates the folder byte for byte (with the same numpy).
+
+The particulars are transcribed below from the paper's Tables 1 and 2 (not read from any file), with
+the two corrections of the transcription's README: ship F at full load has k = 2 d_m / L = 0.104
+(printed 0.140; k is computed here anyway), and ship H in ballast has C_B = 0.715 (printed 0.771,
+which contradicts its printed displacement). Table 1 prints the centre of gravity as a fraction of
+L positive aft; here ``x_G = -(printed) * L``, positive forward.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,26 +42,293 @@ import numpy as np
 import pandas as pd
 
 from .atomic import atomic_write_text
-from .conventions import force_scale
+from .conventions import force_scale, mass_scale
+from .formulas.inoue1981 import linear_derivatives
 from .inertia import rigid_body_inertia
 from .models import MODELS
 
-__all__ = ["SampleSpec", "SAMPLES", "test_matrix", "synthesise_runs", "write_campaign", "main"]
+__all__ = ["SampleSpec", "SAMPLES", "SEED", "TABLE1", "TABLE2", "kijima_nonlinear",
+           "main", "ship_deviation", "surge_coefficients", "synthesise_runs", "test_matrix",
+           "truth_coefficients", "write_all", "write_campaign"]
 
-GRAVITY = 9.81
-FROUDE = 0.06
+SEED = 20261212             # the root of every random number below
+GRAVITY = 9.81              # [m/s^2]
+NU = 1.14e-6                # kinematic viscosity of fresh water at 15 C [m^2/s]
+FROUDE = 0.06               # the paper's tests
 OTT_BETA_DEG = (0, 2, -2, 4, -4, 6, -6, 8, -8, 10, -10, 12, -12, 16, -16, 20, -20, 0)
 RAT_R_PRIME = (0.2, 0.4, 0.6, 0.8)
 RAT_BETA_DEG = (-12, -8, -4, 0, 4, 8, 12)
-SCATTER = 0.015            # standard deviation of the scatter, as a fraction of the force range
+SCATTER_RANGE = (0.010, 0.025)   # standard deviation of the scatter, fraction of a force's range
+SPEED_SCATTER = 0.003            # run-to-run carriage speed scatter, fraction of U
+L_MODEL = 2.5                    # all models of Tables 1 and 2 [m]
 
 HEADER = ("# SYNTHETIC DATA made by captive.sample_data (seed {seed}); not measurements. "
           "Truth coefficients in truth.json.\n")
 
+# --- the paper's particulars ---------------------------------------------------------------------
+
+#: Table 1 of Inoue, Hirano & Kijima (1981), L = 2.5 m: ship, condition, B [m], d_m [m],
+#: tau/d_m (by the stern positive), C_B, displacement [kg] (the model mass, fresh water),
+#: x_G/L positive AFT as printed. Corrected: H ballast C_B 0.715 (printed 0.771). The ballast-trim
+#: condition keeps the ballast draft, C_B and displacement.
+TABLE1: tuple[tuple[str, str, float, float, float, float, float, float], ...] = (
+    ("A", "full", 0.482, 0.134, 0.000, 0.522, 84.25, +0.0198),
+    ("B", "full", 0.419, 0.140, 0.000, 0.698, 102.98, -0.0060),
+    ("C", "full", 0.466, 0.156, 0.000, 0.835, 151.26, -0.0268),
+    ("D", "full", 0.409, 0.100, 0.000, 0.714, 73.04, -0.0056),
+    ("E", "full", 0.436, 0.157, 0.000, 0.802, 137.52, -0.0299),
+    ("F", "full", 0.386, 0.130, 0.000, 0.566, 71.20, +0.0229),
+    ("G", "full", 0.376, 0.158, 0.000, 0.651, 96.62, +0.0147),
+    ("H", "full", 0.408, 0.171, 0.000, 0.773, 135.32, -0.0116),
+    ("I", "full", 0.367, 0.102, 0.000, 0.557, 52.50, +0.0357),
+    ("J", "full", 0.556, 0.183, 0.000, 0.821, 209.04, -0.0400),
+    ("D", "half", 0.409, 0.093, 0.000, 0.707, 67.25, -0.0060),
+    ("E", "half", 0.436, 0.117, 0.000, 0.782, 99.76, -0.0379),
+    ("F", "half", 0.386, 0.107, 0.000, 0.540, 55.77, +0.0187),
+    ("I", "half", 0.367, 0.093, 0.000, 0.537, 45.85, +0.0324),
+    ("A", "ballast", 0.482, 0.111, 0.000, 0.491, 65.90, +0.0126),
+    ("B", "ballast", 0.419, 0.082, 0.000, 0.666, 57.51, -0.0122),
+    ("C", "ballast", 0.466, 0.076, 0.000, 0.802, 71.00, -0.0380),
+    ("D", "ballast", 0.409, 0.086, 0.000, 0.703, 62.12, -0.0062),
+    ("E", "ballast", 0.436, 0.077, 0.000, 0.761, 63.60, -0.0435),
+    ("F", "ballast", 0.386, 0.085, 0.000, 0.516, 42.32, +0.0167),
+    ("G", "ballast", 0.376, 0.072, 0.000, 0.574, 39.09, +0.0070),
+    ("H", "ballast", 0.408, 0.071, 0.000, 0.715, 51.80, -0.0250),
+    ("I", "ballast", 0.367, 0.083, 0.000, 0.512, 39.13, +0.0300),
+    ("J", "ballast", 0.556, 0.089, 0.000, 0.783, 96.62, -0.0540),
+    ("A", "ballast-trim", 0.482, 0.111, 0.225, 0.491, 65.90, +0.0273),
+    ("B", "ballast-trim", 0.419, 0.082, 0.608, 0.666, 57.51, +0.0200),
+    ("C", "ballast-trim", 0.466, 0.076, 0.329, 0.802, 71.00, -0.0170),
+    ("D", "ballast-trim", 0.409, 0.086, 0.289, 0.703, 62.12, +0.0112),
+    ("E", "ballast-trim", 0.436, 0.077, 0.326, 0.761, 63.60, -0.0241),
+    ("F", "ballast-trim", 0.386, 0.085, 0.295, 0.516, 42.32, +0.0310),
+    ("G", "ballast-trim", 0.376, 0.072, 0.691, 0.574, 39.09, +0.0421),
+    ("H", "ballast-trim", 0.408, 0.071, 0.700, 0.715, 51.80, +0.0156),
+    ("I", "ballast-trim", 0.367, 0.083, 0.300, 0.512, 39.13, +0.0506),
+    ("J", "ballast-trim", 0.556, 0.089, 0.281, 0.783, 96.62, -0.0362),
+)
+
+#: Table 2 (Todd's Series 60 models 4210W, C_B 0.60, and 4214W, C_B 0.80; L = 2.5 m): model,
+#: draft as a fraction of the full draft, B [m], d_m [m], C_B, displacement [kg], tau/d_m (by the
+#: stern positive), x_G/L positive AFT as printed, or None where the scan shows none (see
+#: :func:`_table2_x_g_aft` for the choice made there).
+TABLE2: tuple[tuple[str, float, float, float, float, float, float, float | None], ...] = (
+    ("4210W", 1.0, 0.333, 0.133, 0.600, 66.493, 0.000, None),
+    ("4210W", 0.5, 0.333, 0.067, 0.540, 30.120, 0.000, +0.006),
+    ("4210W", 0.6, 0.333, 0.080, 0.554, 36.896, 0.000, +0.007),
+    ("4210W", 0.7, 0.333, 0.093, 0.567, 43.938, 0.000, +0.008),
+    ("4210W", 0.5, 0.333, 0.067, 0.540, 30.120, -0.233, -0.004),
+    ("4210W", 0.6, 0.333, 0.080, 0.554, 36.896, -0.195, -0.002),
+    ("4210W", 0.7, 0.333, 0.093, 0.567, 43.938, -0.168, -0.001),
+    ("4210W", 0.5, 0.333, 0.067, 0.540, 30.120, +0.233, +0.017),
+    ("4210W", 0.6, 0.333, 0.080, 0.554, 36.896, +0.195, +0.017),
+    ("4210W", 0.7, 0.333, 0.093, 0.567, 43.938, +0.168, +0.017),
+    ("4210W", 0.5, 0.333, 0.067, 0.540, 30.120, +0.467, +0.028),
+    ("4210W", 0.6, 0.333, 0.080, 0.554, 36.896, +0.414, +0.027),
+    ("4210W", 0.7, 0.333, 0.093, 0.567, 43.938, +0.337, +0.026),
+    ("4210W", 0.5, 0.333, 0.067, 0.540, 30.120, +0.933, +0.054),
+    ("4210W", 0.6, 0.333, 0.080, 0.554, 36.896, +0.781, +0.049),
+    ("4210W", 0.7, 0.333, 0.093, 0.567, 43.938, +0.672, +0.044),
+    ("4214W", 1.0, 0.385, 0.154, 0.800, 118.580, 0.000, None),
+    ("4214W", 0.5, 0.385, 0.077, 0.762, 56.474, 0.000, -0.033),
+    ("4214W", 0.6, 0.385, 0.092, 0.771, 68.272, 0.000, -0.032),
+    ("4214W", 0.7, 0.385, 0.108, 0.779, 80.977, 0.000, -0.031),
+    ("4214W", 0.5, 0.385, 0.077, 0.762, 56.474, -0.203, -0.045),
+    ("4214W", 0.6, 0.385, 0.092, 0.771, 68.272, -0.170, -0.042),
+    ("4214W", 0.7, 0.385, 0.108, 0.779, 80.977, -0.144, -0.036),
+    ("4214W", 0.5, 0.385, 0.077, 0.762, 56.474, +0.203, -0.020),
+    ("4214W", 0.6, 0.385, 0.092, 0.771, 68.272, +0.170, -0.020),
+    ("4214W", 0.7, 0.385, 0.108, 0.779, 80.977, +0.144, -0.022),
+    ("4214W", 0.5, 0.385, 0.077, 0.762, 56.474, +0.406, None),
+    ("4214W", 0.6, 0.385, 0.092, 0.771, 68.272, +0.340, None),
+    ("4214W", 0.7, 0.385, 0.108, 0.779, 80.977, +0.290, None),
+)
+
+_CONDITION_WORDS = {"full": "full load, even keel", "half": "half load, even keel",
+                    "ballast": "ballast, even keel",
+                    "ballast-trim": "ballast, trimmed by the stern"}
+
+
+# --- truth coefficients --------------------------------------------------------------------------
+
+LINEAR = ("Yb", "Yr", "Nb", "Nr")
+NONLINEAR = ("Ybb", "Ybr", "Yrr", "Nrr", "Nrrb", "Nbbr")
+SURGE = ("X0", "Xvv", "Xvr", "Xrr", "Xvvvv")
+COEFFICIENTS = LINEAR + NONLINEAR + SURGE
+
+#: Standard deviation of the ship-to-ship deviation of each coefficient from its formula, as a
+#: fraction: a few per cent for the linear derivatives (the scatter of the paper's Figs 2.2-2.5
+#: about its lines), about 10 % for the non-linear ones and more for the small surge terms.
+DEVIATION_SD: dict[str, float] = {
+    "Yb": 0.04, "Yr": 0.05, "Nb": 0.04, "Nr": 0.05,
+    "Ybb": 0.10, "Ybr": 0.10, "Yrr": 0.10, "Nrr": 0.10, "Nrrb": 0.10, "Nbbr": 0.10,
+    "X0": 0.05, "Xvv": 0.10, "Xvr": 0.10, "Xrr": 0.15, "Xvvvv": 0.15,
+}
+_DEVIATION_CLIP = 2.0            # deviations are drawn within +-2 standard deviations
+_TRIM_FACTOR_CLIP = (0.5, 2.0)   # Kijima's non-linear trim factors are kept within this range
+
+#: Least-squares factor of r'^2 on |r'| over the RAT yaw rates (sum r'^3 / sum r'^2 = 2/3 for
+#: r' = 0.2-0.8): Kijima's Y'_brr b r'^2 seen through the Inoue term Y'_br b |r'|.
+_R2_ON_ABS_R = sum(r**3 for r in RAT_R_PRIME) / sum(r**2 for r in RAT_R_PRIME)
+
+
+def ship_deviation(ship: str) -> dict[str, float]:
+    """The deterministic deviation factors of one ship's truth from the formulae.
+
+    ``truth = formula * factor``, the same factor in every load condition of the ship, drawn from
+    a normal distribution of standard deviation :data:`DEVIATION_SD`, clipped at two standard
+    deviations, seeded by :data:`SEED` and the ship's name, rounded to 4 decimals.
+    """
+    rng = np.random.default_rng([SEED, zlib.crc32(ship.encode())])
+    z = np.clip(rng.standard_normal(len(COEFFICIENTS)), -_DEVIATION_CLIP, _DEVIATION_CLIP)
+    return {name: round(1.0 + DEVIATION_SD[name] * float(zi), 4)
+            for name, zi in zip(COEFFICIENTS, z, strict=True)}
+
+
+def _kijima_trim_factor(slope: float, t: float) -> float:
+    """``1 + slope * t``, clipped to :data:`_TRIM_FACTOR_CLIP`."""
+    return float(np.clip(1.0 + slope * t, *_TRIM_FACTOR_CLIP))
+
+
+def kijima_nonlinear(length: float, breadth: float, draft: float, block_coefficient: float,
+                     trim: float = 0.0) -> dict[str, float]:
+    """Non-linear derivatives of the Inoue (3-2) form from the Kijima 1990 regressions.
+
+    With ``x = C_B B/L``, ``e = d (1 - C_B)/B``, ``c = d C_B/B``, ``t = tau/d_m`` (DOMAIN.md
+    section 5)::
+
+        Ybb  = Kijima Y'_bb  = (2.5 e + 0.5)          (1 - (35.7 x - 2.5) t)
+        Ybr  = (2/3) Kijima Y'_brr = (2/3) 5.95 e     (1 + (40 e - 2) t)
+        Yrr  = Kijima Y'_rr  = (0.343 c - 0.07)       (1 + (45 x - 8.1) t)
+        Nrr  = Kijima N'_rr  = 0.5 x - 0.09
+        Nrrb = Kijima N'_brr = -(0.5 c - 0.05)
+        Nbbr = Kijima N'_bbr = -57.5 x^2 + 18.4 x - 1.6
+
+    Inoue's ``N'_rrb b r'^2`` and ``N'_bbr b^2 r'`` are Kijima's terms, and ``Y'_bb``, ``Y'_rr``,
+    ``N'_rr`` have the same regressors in both forms. Inoue's ``Y'_br b|r'|`` has no Kijima
+    counterpart: it takes Kijima's ``Y'_brr b r'^2`` in least squares over the RAT yaw rates
+    (``r'^2 ~ (2/3)|r'|`` for r' = 0.2-0.8), a positive value as the paper's Fig. 3.2 needs.
+    Kijima's ``Y'_bbr`` and ``N'_bb`` have no place in the Inoue form and are dropped.
+
+    Parameters
+    ----------
+    length, breadth, draft : float
+        L, B, mean draft d_m. [m]
+    block_coefficient : float
+        C_B.
+    trim : float
+        Trim by the stern, d_aft - d_fore. [m]
+
+    Notes
+    -----
+    Kijima's trim factors are regressions over moderate trims by the stern; extrapolated to
+    the Series 60 trims (tau/d_m from -0.23 to +0.93) or to full hulls some change sign. Each
+    factor is kept within 0.5-2 so that a derivative never changes sign with trim. The one
+    published implementation that divides Y'_brr by d instead of B is not followed: e uses B.
+    """
+    x = block_coefficient * breadth / length
+    e = draft * (1.0 - block_coefficient) / breadth
+    c = draft * block_coefficient / breadth
+    t = trim / draft
+    return {
+        "Ybb": (2.5 * e + 0.5) * _kijima_trim_factor(-(35.7 * x - 2.5), t),
+        "Ybr": _R2_ON_ABS_R * 5.95 * e * _kijima_trim_factor(40.0 * e - 2.0, t),
+        "Yrr": (0.343 * c - 0.07) * _kijima_trim_factor(45.0 * x - 8.1, t),
+        "Nrr": 0.5 * x - 0.09,
+        "Nrrb": -(0.5 * c - 0.05),
+        "Nbbr": -57.5 * x**2 + 18.4 * x - 1.6,
+    }
+
+
+def surge_coefficients(length: float, breadth: float, draft: float, block_coefficient: float,
+                       speed: float, nu: float = NU) -> dict[str, float]:
+    """X' of the MMG form, measured (fluid-force) convention, L*d system.
+
+    ``X' = X0 + Xvv v'^2 + Xvr v' r' + Xrr r'^2 + Xvvvv v'^4`` with
+
+    - ``X0 = -R'_0 = -(1 + k_f) C_F S / (L d)``: ITTC-57 friction line
+      ``C_F = 0.075 / (log10 Re - 2)^2``, Watanabe's form factor
+      ``k_f = -0.095 + 25.6 C_B / ((L/B)^2 sqrt(B/d))`` and Denny-Mumford's wetted surface
+      ``S = 1.7 L d + C_B L B``;
+    - ``Xvv = 1.15 x - 0.18``, ``Xvvvv = -6.68 x + 1.1`` (Yoshimura & Masumoto 2012, x = C_B B/L);
+    - ``Xvr = m'_y``: the MMG hull X'_vr is near zero, and the measured derivative carries the
+      added mass m'_y (DOMAIN.md section 3), here Clarke et al.'s (1983) strip estimate
+      ``m'_y = pi (d/L) (1 + 0.16 C_B B/d - 5.1 (B/L)^2)`` in the L*d system;
+    - ``Xrr = 0.011``, the MMG value of KVLCC2 (Yasukawa & Yoshimura 2015), for want of a
+      regression.
+
+    Parameters
+    ----------
+    length, breadth, draft : float
+        L, B, mean draft d_m. [m]
+    block_coefficient : float
+        C_B.
+    speed : float
+        Model speed, for the Reynolds number. [m/s]
+    nu : float
+        Kinematic viscosity. [m^2/s]
+    """
+    x = block_coefficient * breadth / length
+    reynolds = speed * length / nu
+    c_f = 0.075 / (np.log10(reynolds) - 2.0) ** 2
+    k_f = -0.095 + 25.6 * block_coefficient / ((length / breadth) ** 2
+                                              * np.sqrt(breadth / draft))
+    wetted = 1.7 * length * draft + block_coefficient * length * breadth
+    m_y = np.pi * draft / length * (1 + 0.16 * block_coefficient * breadth / draft
+                                    - 5.1 * (breadth / length) ** 2)
+    return {"X0": float(-(1.0 + k_f) * c_f * wetted / (length * draft)),
+            "Xvv": 1.15 * x - 0.18, "Xvr": float(m_y), "Xrr": 0.011, "Xvvvv": -6.68 * x + 1.1}
+
+
+def formula_coefficients(length: float, breadth: float, draft: float, block_coefficient: float,
+                         trim: float, speed: float) -> dict[str, float]:
+    """The formula values a campaign's truth deviates from (see the module docstring)."""
+    out = dict(linear_derivatives(length, breadth, draft, block_coefficient, trim))
+    out |= kijima_nonlinear(length, breadth, draft, block_coefficient, trim)
+    out |= surge_coefficients(length, breadth, draft, block_coefficient, speed)
+    return {name: float(out[name]) for name in COEFFICIENTS}
+
+
+def truth_coefficients(formula: Mapping[str, float], deviation: Mapping[str, float]
+                       ) -> dict[str, float]:
+    """``formula * deviation``, to 5 significant digits (the values the runs are made from)."""
+    return {name: float(f"{formula[name] * deviation[name]:.5g}") for name in COEFFICIENTS}
+
+
+# --- campaign specifications ---------------------------------------------------------------------
 
 @dataclass(frozen=True)
 class SampleSpec:
-    """A synthetic campaign: particulars (a Table 1 row), truth coefficients and a seed."""
+    """A synthetic campaign: particulars (a row of Table 1 or 2), truth coefficients and a seed.
+
+    Attributes
+    ----------
+    name : str
+        Campaign (folder) name, e.g. ``"H-ballast-trim"``.
+    ship : str
+        Ship name, the same in all its load conditions (``"H"``, ``"S60-4210W"``).
+    label : str
+        Load condition.
+    L, B, d_m : float
+        Length, breadth and mean draft. [m]
+    C_B : float
+    mass : float
+        Model mass, the printed displacement. [kg]
+    x_G : float
+        Centre of gravity from midship, positive forward. [m]
+    trim : float
+        Trim by the stern, d_aft - d_fore. [m]
+    truth : mapping
+        The coefficients the runs are made from (:data:`COEFFICIENTS`).
+    seed : int
+        Seed of the campaign's runs.
+    formula, deviation : mapping
+        The formula values and the ship's deviation factors behind ``truth``.
+    scatter : float
+        Standard deviation of the scatter, as a fraction of each force's range.
+    notes : tuple of str
+        Comment lines for ``campaign.toml`` (choices made for missing values).
+    """
 
     name: str
     ship: str
@@ -55,22 +344,119 @@ class SampleSpec:
     seed: int
     rho: float = 1000.0
     description: str = ""
-    extra: Mapping[str, object] = field(default_factory=dict)
+    formula: Mapping[str, float] = field(default_factory=dict)
+    deviation: Mapping[str, float] = field(default_factory=dict)
+    scatter: float = 0.015
+    notes: tuple[str, ...] = ()
+
+    @property
+    def k(self) -> float:
+        """Aspect ratio 2 d_m / L."""
+        return 2.0 * self.d_m / self.L
+
+    @property
+    def trim_ratio(self) -> float:
+        """tau / d_m."""
+        return self.trim / self.d_m
 
 
-# Ship H of Table 1 at full load (a cargo ship): x_G = -(-0.0116) L. Linear truth within a few
-# per cent of eq (3-1); non-linear truth near the Kijima 1990 regressions; X' in the MMG form.
-SAMPLES: tuple[SampleSpec, ...] = (
-    SampleSpec(
-        name="H-full", ship="H", label="full", L=2.5, B=0.408, d_m=0.171, C_B=0.773,
-        mass=135.32, x_G=0.029, trim=0.0, seed=20261212,
-        description="Ship H of Inoue, Hirano & Kijima (1981) Table 1, full load, even keel",
-        truth={"Yb": 0.372, "Yr": 0.101, "Ybb": 0.80, "Ybr": 0.42, "Yrr": 0.035,
-               "Nb": 0.131, "Nr": 0.0572, "Nrr": -0.030, "Nrrb": -0.105, "Nbbr": -0.20,
-               "X0": -0.021, "Xvv": -0.035, "Xvr": 0.20, "Xrr": 0.012, "Xvvvv": 0.60},
-    ),
-)
+def _campaign_seed(name: str) -> int:
+    return zlib.crc32(f"{SEED}:{name}".encode())
 
+
+def nominal_speed(length: float = L_MODEL) -> float:
+    """Carriage speed at the paper's Froude number 0.06. [m/s]"""
+    return FROUDE * float(np.sqrt(GRAVITY * length))
+
+
+def _spec(name: str, ship: str, label: str, B: float, d_m: float, trim_ratio: float,
+          C_B: float, mass: float, x_g_aft: float, description: str,
+          notes: tuple[str, ...] = ()) -> SampleSpec:
+    L = L_MODEL
+    trim = round(trim_ratio * d_m, 6)
+    seed = _campaign_seed(name)
+    formula = formula_coefficients(L, B, d_m, C_B, trim, nominal_speed(L))
+    deviation = ship_deviation(ship)
+    rng = np.random.default_rng([SEED, seed, 1])
+    scatter = round(float(rng.uniform(*SCATTER_RANGE)), 4)
+    return SampleSpec(name=name, ship=ship, label=label, L=L, B=B, d_m=d_m, C_B=C_B, mass=mass,
+                      x_G=round(-x_g_aft * L, 6), trim=trim,
+                      truth=truth_coefficients(formula, deviation), seed=seed,
+                      description=description, formula=formula, deviation=deviation,
+                      scatter=scatter, notes=notes)
+
+
+def _table1_specs() -> list[SampleSpec]:
+    specs = []
+    for ship, cond, B, d_m, t, C_B, mass, xg in TABLE1:
+        description = (f"Ship {ship} of Inoue, Hirano & Kijima (1981) Table 1, "
+                       f"{_CONDITION_WORDS[cond]}")
+        notes = [f"x_G = -({xg:+.4f}) L: Table 1 prints x_G/L positive aft"]
+        if t:
+            description += f" (tau/d_m = {t:+.3f})"
+        if ship == "H" and cond == "ballast":
+            notes.append("C_B 0.715: Table 1 prints 0.771, which contradicts its displacement "
+                         "51.80 kg = rho C_B L B d_m")
+        if ship == "F" and cond == "full":
+            notes.append("k = 2 d_m / L = 0.104 (Table 1 prints k = 0.140)")
+        specs.append(_spec(f"{ship}-{cond}", ship, cond, B, d_m, t, C_B, mass, xg, description,
+                           tuple(notes)))
+    return specs
+
+
+def _table2_x_g_aft(model: str, fraction: float, trim_ratio: float) -> tuple[float, str]:
+    """x_G/L (positive aft) of a Table 2 row, and how it was obtained.
+
+    Where the scan shows no value (both models at full draft, and 4214W at its largest trims by
+    the stern) it is extrapolated linearly from the printed values: at full draft from the even
+    keel values at 0.5d-0.7d against the draft fraction; for a trim from the printed values of
+    the same draft against tau/d_m (least squares).
+    """
+    rows = [r for r in TABLE2 if r[0] == model]
+    for r in rows:
+        if r[1] == fraction and r[6] == trim_ratio and r[7] is not None:
+            return float(r[7]), ""
+    if trim_ratio == 0:
+        pts = [(r[1], r[7]) for r in rows if r[6] == 0 and r[7] is not None]
+        what, at = "draft fraction, from the even-keel values at 0.5d-0.7d", fraction
+    else:
+        pts = [(r[6], r[7]) for r in rows if r[1] == fraction and r[7] is not None]
+        what, at = f"tau/d_m, from the printed values at {fraction:g}d", trim_ratio
+    xs, ys = np.array([p[0] for p in pts]), np.array([float(p[1]) for p in pts])  # type: ignore[arg-type]
+    slope, intercept = np.polyfit(xs, ys, 1)
+    value = round(float(slope * at + intercept), 4)
+    return value, (f"x_G = -({value:+.4f}) L: Table 2's scan has no x_G/L here; {value:+.4f} "
+                   f"(positive aft) is extrapolated linearly in {what}")
+
+
+def _table2_specs() -> list[SampleSpec]:
+    specs = []
+    for model, fraction, B, d_m, C_B, mass, t, _ in TABLE2:
+        xg, choice = _table2_x_g_aft(model, fraction, t)
+        ship = f"S60-{model}"
+        if fraction == 1.0:
+            name, label = f"{ship}-full", "full"
+            words = "full draft, even keel"
+        else:
+            label = f"d{fraction:g}" + (f"-trim{t:+.3f}" if t else "")
+            name = f"{ship}-{label}"
+            words = f"draft {fraction:g} of full, " + (
+                f"trimmed by the {'stern' if t > 0 else 'head'} (tau/d_m = {t:+.3f})" if t
+                else "even keel")
+        c_b_full = "0.60" if model == "4210W" else "0.80"
+        description = (f"Todd's Series 60 model {model} (C_B {c_b_full} at full draft) of "
+                       f"Inoue, Hirano & Kijima (1981) Table 2, {words}")
+        notes = [choice or f"x_G = -({xg:+.4f}) L: Table 2 prints x_G/L positive aft"]
+        specs.append(_spec(name, ship, label, B, d_m, t, C_B, mass, xg, description,
+                           tuple(notes)))
+    return specs
+
+
+#: Every sample campaign, Table 1 then Table 2, in the order of the tables.
+SAMPLES: tuple[SampleSpec, ...] = tuple(_table1_specs() + _table2_specs())
+
+
+# --- runs ----------------------------------------------------------------------------------------
 
 def test_matrix() -> pd.DataFrame:
     """OTT drift sweep and RAT runs, in the order a tank would run them."""
@@ -81,12 +467,14 @@ def test_matrix() -> pd.DataFrame:
     return frame
 
 
-def _truth_forces(truth: Mapping[str, float], beta: np.ndarray, r: np.ndarray
-                  ) -> dict[str, np.ndarray]:
+
+def truth_forces(truth: Mapping[str, float], beta: np.ndarray, r_prime: np.ndarray
+                 ) -> dict[str, np.ndarray]:
+    """X' (MMG form), Y' and N' (Inoue form) of the truth coefficients; beta in radians."""
     out = {}
     for eq, model in (("X", "mmg_cubic"), ("Y", "inoue1981"), ("N", "inoue1981")):
         form = MODELS[model]
-        out[eq] = sum((truth[t.name] * t.column(beta, r) for t in form.equation_terms(eq)),
+        out[eq] = sum((truth[t.name] * t.column(beta, r_prime) for t in form.equation_terms(eq)),
                       start=np.zeros_like(beta))
     return out
 
@@ -98,10 +486,9 @@ def synthesise_runs(spec: SampleSpec, matrix: pd.DataFrame | None = None) -> pd.
     n = len(matrix)
     beta = np.deg2rad(matrix["beta_deg"].to_numpy(dtype=float))
     r = matrix["r_prime"].to_numpy(dtype=float)
-    speed_nominal = FROUDE * np.sqrt(GRAVITY * spec.L)
-    speed = np.round(speed_nominal * (1 + 0.003 * rng.standard_normal(n)), 4)
-    clean = _truth_forces(spec.truth, beta, r)
-    noisy = {eq: v + SCATTER * np.ptp(v) * rng.standard_normal(n) for eq, v in clean.items()}
+    speed = np.round(nominal_speed(spec.L) * (1 + SPEED_SCATTER * rng.standard_normal(n)), 4)
+    clean = truth_forces(spec.truth, beta, r)
+    noisy = {eq: v + spec.scatter * np.ptp(v) * rng.standard_normal(n) for eq, v in clean.items()}
     f = force_scale("L*d", spec.rho, spec.L, spec.d_m, speed)
     X, Y, N = noisy["X"] * f, noisy["Y"] * f, noisy["N"] * f * spec.L
     dX, dY, dN = rigid_body_inertia(speed, beta, r, length=spec.L, mass=spec.mass, x_g=spec.x_G)
@@ -111,30 +498,76 @@ def synthesise_runs(spec: SampleSpec, matrix: pd.DataFrame | None = None) -> pd.
     return table[["run", "test", "U", "beta_deg", "r_prime", "X", "Y", "N"]]
 
 
+# --- files ---------------------------------------------------------------------------------------
+
+def _kv(key: str, value: object, comment: str = "") -> str:
+    """``key = value``, with the comment aligned in column 27."""
+    if isinstance(value, bool):
+        text = f"{key} = {'true' if value else 'false'}"
+    elif isinstance(value, str):
+        text = f'{key} = "{value}"'
+    else:
+        text = f"{key} = {value!r}"
+    return (f"{text:<26} # {comment}" if comment else text) + "\n"
+
+
 def _campaign_toml(spec: SampleSpec) -> str:
-    return f"""# SYNTHETIC DATA made by captive.sample_data (seed {spec.seed}); not measurements.
-# {spec.description}
-name = "{spec.name}"
+    notes = "".join(f"# {line}\n" for line in spec.notes)
+    return (
+        f"# SYNTHETIC DATA made by captive.sample_data (seed {spec.seed}); not measurements.\n"
+        f"# {spec.description}.\n"
+        "# Truth coefficients in truth.json; regenerate with: "
+        "python -m captive.sample_data sample_runs\n"
+        f"{notes}"
+        + _kv("name", spec.name)
+        + _kv("description", f"SYNTHETIC: {spec.description}")
+        + "\n[ship]\n"
+        + _kv("name", spec.ship)
+        + _kv("L", spec.L, "length between perpendiculars [m]")
+        + _kv("B", spec.B, "breadth [m]")
+        + "\n[condition]\n"
+        + _kv("label", spec.label)
+        + _kv("d_m", spec.d_m, "mean draft [m]")
+        + _kv("trim", spec.trim,
+              f"trim by the stern, d_aft - d_fore [m]; tau/d_m = {spec.trim_ratio:+.3f}")
+        + _kv("C_B", spec.C_B, "block coefficient")
+        + _kv("mass", spec.mass, "model mass [kg]")
+        + _kv("x_G", spec.x_G, "centre of gravity from midship, positive forward [m]")
+        + "\n[water]\n"
+        + _kv("rho", spec.rho, "fresh water [kg/m^3]")
+        + "\n[records]\n"
+        + _kv("inertia_corrected", False,
+              "runs.csv holds dynamometer readings: captive removes m u r etc.")
+    )
 
-[ship]
-name = "{spec.ship}"
-L = {spec.L!r}                  # length between perpendiculars [m]
-B = {spec.B!r}                # breadth [m]
 
-[condition]
-label = "{spec.label}"
-d_m = {spec.d_m!r}              # mean draft [m]
-trim = {spec.trim!r}               # trim by the stern, d_aft - d_fore [m]
-C_B = {spec.C_B!r}
-mass = {spec.mass!r}            # model mass [kg]
-x_G = {spec.x_G!r}              # centre of gravity from midship, positive forward [m]
-
-[water]
-rho = {spec.rho!r}             # [kg/m^3]
-
-[records]
-inertia_corrected = false   # runs.csv holds dynamometer readings: captive removes m u r etc.
-"""
+def _truth_json(spec: SampleSpec) -> str:
+    truth = {
+        "note": "SYNTHETIC: the coefficients these runs were generated from; not measurements",
+        "generator": "python -m captive.sample_data sample_runs",
+        "seed": spec.seed,
+        "campaign": spec.name, "ship": spec.ship, "condition": spec.label,
+        "particulars": {"L": spec.L, "B": spec.B, "d_m": spec.d_m, "trim": spec.trim,
+                        "trim_ratio": round(spec.trim_ratio, 6), "C_B": spec.C_B,
+                        "mass": spec.mass, "x_G": spec.x_G, "k": round(spec.k, 6),
+                        "mass_prime": round(spec.mass / mass_scale("L*d", spec.rho, spec.L,
+                                                                    spec.d_m), 6)},
+        "system": "L*d",
+        "Y, N model": "inoue1981 (beta form; N' = Nb b - Nr r' + ..., Nr positive)",
+        "X model": "mmg_cubic X equation (v' = -sin beta)",
+        "added_mass": "measured (fluid-force) derivatives: Yr and Xvr include the added mass",
+        "scatter": f"{spec.scatter:g} of each force's range (standard deviation)",
+        "sources": {
+            "Yb, Yr, Nb, Nr": "Inoue, Hirano & Kijima 1981 eqs (3-1) and (4-22)",
+            "Ybb, Ybr, Yrr, Nrr, Nrrb, Nbbr": "Kijima et al. 1990 regressions mapped onto the "
+                                              "Inoue form (captive.sample_data.kijima_nonlinear)",
+            "X0, Xvv, Xvr, Xrr, Xvvvv": "captive.sample_data.surge_coefficients",
+        },
+        "coefficients": dict(spec.truth),
+        "formula": {k: float(f"{v:.6g}") for k, v in spec.formula.items()},
+        "ship_deviation": dict(spec.deviation),
+    }
+    return json.dumps(truth, indent=2) + "\n"
 
 
 def write_campaign(spec: SampleSpec, root: str | Path) -> Path:
@@ -144,13 +577,72 @@ def write_campaign(spec: SampleSpec, root: str | Path) -> Path:
     csv = runs.to_csv(index=False, float_format="%.6g", lineterminator="\n")
     atomic_write_text(folder / "runs.csv", HEADER.format(seed=spec.seed) + csv)
     atomic_write_text(folder / "campaign.toml", _campaign_toml(spec))
-    truth = {"note": "SYNTHETIC: the coefficients these runs were generated from",
-             "seed": spec.seed, "system": "L*d", "Y, N model": "inoue1981 (beta form)",
-             "X model": "mmg_cubic (v form), measured convention",
-             "scatter": f"{SCATTER:g} of each force's range",
-             "coefficients": dict(spec.truth)}
-    atomic_write_text(folder / "truth.json", json.dumps(truth, indent=2) + "\n")
+    atomic_write_text(folder / "truth.json", _truth_json(spec))
     return folder
+
+
+def _readme(specs: Sequence[SampleSpec]) -> str:
+    rows = "\n".join(
+        f"| `{s.name}` | {s.ship} | {s.label} | {s.k:.4f} | {s.trim_ratio:+.3f} | {s.C_B:.3f} "
+        f"| {s.mass:g} |" for s in specs)
+    return f"""# Sample campaigns (SYNTHETIC DATA)
+
+**Every campaign here is synthetic: made by a program, not measured in a towing tank.** The
+particulars are real (Tables 1 and 2 of Inoue, Hirano & Kijima, "Hydrodynamic derivatives on ship
+manoeuvring", Int. Shipbuilding Progress 28(321), 1981); the forces are not. Use them to learn and
+test `captive`, never as data about these hulls.
+
+Regenerate the folder, byte for byte (seed {SEED}, same numpy), with
+
+    python -m captive.sample_data sample_runs
+
+The generator is `captive/sample_data.py`; `tests/test_sample_runs.py` checks that it reproduces
+these files exactly, that every campaign loads without warnings and fits near its truth.
+
+## What is in a campaign
+
+- `campaign.toml`: the ship and load condition of the paper's table (x_G = -(printed x_G/L) * L:
+  the paper prints it positive aft); comments say where a value was missing and what was chosen.
+- `runs.csv`: {len(OTT_BETA_DEG)} oblique towing runs (beta = 0, +-2 ... +-20 deg, a repeat at 0)
+  and {len(RAT_R_PRIME) * len(RAT_BETA_DEG)} rotating arm runs (r' = 0.2, 0.4, 0.6, 0.8 at beta =
+  -12 ... 12 deg), at Froude number {FROUDE} (U about {nominal_speed():.3f} m/s). X, Y [N] and
+  N [N m] about midship are dynamometer readings after tare: in the RAT runs they include the
+  model's rigid-body inertia (m u r ...), which `load_campaign` removes.
+- `truth.json`: the coefficients the runs were made from (L*d system; Y', N' in the paper's
+  eq (3-2) form with its positive N'_r; X' in the MMG form; measured convention), the formula
+  values they deviate from and the ship's deviation factors.
+
+## How the truth is made
+
+- Linear derivatives: Inoue (3-1) with the trim factors (4-22), times a deviation of a few per
+  cent that belongs to the ship (the same in all its conditions). So, as in the paper, Y'_b rises
+  with k = 2 d_m / L at about pi/2 across one ship's even-keel conditions, each ship on a line of
+  its own, while Y'_r, N'_b, N'_r lie near one line in k for all ships.
+- Non-linear derivatives: the Kijima et al. (1990) regressions mapped onto the Inoue form
+  (Inoue Y'_br from Kijima's Y'_brr; N'_rrb = Kijima N'_brr; N'_bbr = Kijima N'_bbr), with Kijima's
+  trim factors, times a ship's deviation of about 10 %.
+- X': R'_0 from the ITTC-57 line with a form factor, X'_vv and X'_vvvv from Yoshimura & Masumoto
+  (2012), X'_vr from the added mass m'_y, X'_rr = 0.011.
+- Scatter: Gaussian, 1-2.5 % of each force's range (a campaign's value is in its truth.json);
+  carriage speed scatters by 0.3 %.
+
+Deliberately faulty campaigns, for the documentation of errors, are in `tests/data/faulty/`, not
+here: everything in this folder loads and fits cleanly.
+
+## Campaigns
+
+| campaign | ship | condition | k | tau/d_m | C_B | mass [kg] |
+|---|---|---|---|---|---|---|
+{rows}
+"""
+
+
+def write_all(root: str | Path, specs: Sequence[SampleSpec] = SAMPLES) -> list[Path]:
+    """Write every sample campaign and the folder's README.md under ``root``."""
+    root = Path(root)
+    folders = [write_campaign(spec, root) for spec in specs]
+    atomic_write_text(root / "README.md", _readme(specs))
+    return folders
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -158,8 +650,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                                      description="Regenerate the synthetic sample campaigns.")
     parser.add_argument("root", nargs="?", default="sample_runs")
     args = parser.parse_args(argv)
-    for spec in SAMPLES:
-        write_campaign(spec, args.root)
+    write_all(args.root)
     return 0
 
 
