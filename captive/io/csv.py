@@ -1,0 +1,178 @@
+"""Delimited text records (CSV, semicolon, tab or whitespace separated).
+
+Layout understood::
+
+    # run: 12              <- comment lines: "key: value" or "key = value" become header values
+    # zero FY1 = 0.0123
+    Time;Speed;FY1;FY2     <- channel names (may carry units: "FY1 [kgf]")
+    s;m/s;kgf;kgf          <- optional units row ([format] units_row = true)
+    0.000;0.0;0.011;...
+
+``[format]`` keys: ``delimiter`` (default: guessed from the header among ``, ; tab`` and
+whitespace), ``decimal`` (``"."``), ``comment`` (``"#"``), ``units_row`` (default: a second
+line holding a non-number is a units row; say true or false to be sure), ``encoding``
+(``"utf-8"``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ..errors import RecordError
+from .profile import Profile, load_profile
+from .record import RawRecord, Sheet, split_name_unit
+
+__all__ = ["read_csv", "read_csv_sheet"]
+
+
+def read_csv(path: str | Path, profile: str | Path | Profile | None = None) -> RawRecord:
+    """Read a delimited text record and apply a facility profile.
+
+    Parameters
+    ----------
+    path : str or Path
+    profile : str, Path, Profile or None
+        See :func:`captive.io.load_profile`.
+
+    Raises
+    ------
+    RecordError
+        Naming the file, channel and line for anything that does not parse.
+    """
+    from . import read_record
+
+    return read_record(path, load_profile(profile), kind="csv")
+
+
+def _value(text: str) -> Any:
+    text = text.strip()
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _split(line: str, delimiter: str | None) -> list[str]:
+    if delimiter is None:
+        return line.split()
+    return [c.strip().strip('"').strip() for c in line.split(delimiter)]
+
+
+def _guess_delimiter(line: str) -> str | None:
+    counts = {d: line.count(d) for d in (",", ";", "\t")}
+    best = max(counts, key=lambda d: counts[d])
+    return best if counts[best] > 0 else None
+
+
+def read_csv_sheet(path: str | Path, profile: Profile, wanted: set[str] | None = None) -> Sheet:
+    """Parse a delimited text file into a :class:`~captive.io.record.Sheet`.
+
+    ``wanted``: the tank channel names to parse (None: all); others are skipped, which is faster.
+    """
+    path = Path(path)
+    fmt = profile.fmt
+    comment = fmt.get("comment", "#")
+    encoding = fmt.get("encoding", "utf-8")
+    meta: dict[str, Any] = {}
+    n_comment = 0
+    try:
+        with path.open(encoding=encoding, newline="") as fh:
+            header = None
+            for line in fh:
+                stripped = line.strip()
+                if comment and stripped.startswith(comment):
+                    n_comment += 1
+                    body = stripped[len(comment):].strip()
+                    for sep in (":", "="):
+                        if sep in body:
+                            key, _, value = body.partition(sep)
+                            meta[key.strip()] = _value(value)
+                            break
+                    continue
+                if stripped == "" and header is None:
+                    n_comment += 1
+                    continue
+                header = line.rstrip("\r\n")
+                break
+            units_line = fh.readline().rstrip("\r\n")
+    except FileNotFoundError:
+        raise RecordError(f"{path}: no such file") from None
+    except UnicodeDecodeError as exc:
+        raise RecordError(f"{path}: not {encoding} text: {exc}") from None
+    if header is None:
+        raise RecordError(f"{path}: empty file (no header row of channel names)")
+    delimiter = fmt.get("delimiter")
+    if delimiter is None:
+        delimiter = _guess_delimiter(header)
+    elif delimiter in (" ", "whitespace"):
+        delimiter = None
+    names, units = [], {}
+    for cell in _split(header, delimiter):
+        name, unit = split_name_unit(cell)
+        names.append(name)
+        if unit is not None:
+            units[name] = unit
+    if len(set(names)) != len(names):
+        dup = next(n for n in names if names.count(n) > 1)
+        raise RecordError(f"{path}: line {n_comment + 1}: channel name {dup!r} appears twice")
+    skip = n_comment + 1
+    units_row = fmt.get("units_row")
+    if units_row is None:      # not said: a second line with a non-number in it is a units row
+        units_row = any(_value(c) != "" and isinstance(_value(c), str)
+                        for c in _split(units_line, delimiter))
+    if units_row:
+        if not units_line:
+            raise RecordError(f"{path}: line {skip + 1}: expected a units row under the channel "
+                              "names, found the end of the file")
+        unit_cells = _split(units_line, delimiter)
+        if len(unit_cells) != len(names):
+            raise RecordError(f"{path}: line {skip + 1}: units row has {len(unit_cells)} "
+                              f"fields, the header {len(names)}")
+        for name, unit in zip(names, unit_cells, strict=True):
+            units[name] = unit
+        skip += 1
+    usecols = names if wanted is None else [n for n in names if n in wanted]
+    sep = r"\s+" if delimiter is None else delimiter
+    kwargs: dict[str, Any] = dict(sep=sep, header=None, names=names, usecols=usecols,
+                                  skiprows=skip, decimal=fmt.get("decimal", "."),
+                                  encoding=encoding, skip_blank_lines=True, engine="c")
+    try:
+        frame = pd.read_csv(path, dtype=np.float64, **kwargs)
+    except pd.errors.EmptyDataError:
+        frame = pd.DataFrame({n: np.empty(0) for n in usecols})
+    except (ValueError, pd.errors.ParserError) as exc:
+        _explain(path, kwargs, usecols, exc)
+        raise  # pragma: no cover - _explain always raises
+    columns = {name: frame[name].to_numpy() for name in usecols}
+    first_data_line = skip + 1
+
+    def locate(column: str, sample: int) -> str:
+        return f"line {first_data_line + sample}"
+
+    return Sheet(path=str(path), columns=columns, units=units, meta=meta, locate=locate)
+
+
+def _explain(path: Path, kwargs: dict[str, Any], usecols: list[str], exc: Exception) -> None:
+    """Find the cell that did not parse as a number and raise a RecordError naming it."""
+    first_data_line = kwargs["skiprows"] + 1
+    try:
+        text = pd.read_csv(path, dtype=str, keep_default_na=False, **kwargs)
+    except (ValueError, pd.errors.ParserError) as exc2:
+        raise RecordError(f"{path}: cannot be read as delimited text: "
+                          f"{' '.join(str(exc2).split())}") from None
+    decimal = kwargs["decimal"]
+    for name in usecols:
+        col = text[name]
+        cleaned = col.str.replace(decimal, ".", regex=False) if decimal != "." else col
+        values = pd.to_numeric(cleaned, errors="coerce")
+        bad = values.isna() & (col.str.strip() != "")
+        if bad.any():
+            i = int(np.argmax(bad.to_numpy()))
+            raise RecordError(f"{path}: channel {name!r}: line {first_data_line + i}: "
+                              f"{col.iloc[i]!r} is not a number") from None
+    raise RecordError(f"{path}: cannot be read as delimited text: "
+                      f"{' '.join(str(exc).split())}") from None

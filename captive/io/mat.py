@@ -1,0 +1,128 @@
+"""MATLAB .mat records: v4-v7 through scipy.io.loadmat, v7.3 (HDF5) through h5py.
+
+Layout understood: channels are numeric vectors, either at the top level or as fields of one
+struct (``[format] variable``). Units are strings in a struct named by ``[format]
+units_variable`` (default ``units``) with one field per channel. Scalars and strings at the top
+level, and the fields of the struct ``[format] header_variable`` (default ``header``), are header
+values. The time track is a channel (``[time] source``) or ``[time] sample_rate``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import RecordError
+from .profile import Profile
+from .record import RawRecord, Sheet
+
+__all__ = ["read_mat", "read_mat_sheet"]
+
+
+def read_mat(path: str | Path, profile: str | Path | Profile | None = None) -> RawRecord:
+    """Read a MATLAB record and apply a facility profile (see :func:`captive.io.read_record`)."""
+    from . import read_record
+
+    return read_record(path, profile, kind="mat")
+
+
+def read_mat_sheet(path: str | Path, profile: Profile, wanted: set[str] | None = None) -> Sheet:
+    """Parse a .mat file into a :class:`~captive.io.record.Sheet`."""
+    path = Path(path)
+    variables = _load(path)
+    fmt = profile.fmt
+    name = fmt.get("variable")
+    if name is not None:
+        if name not in variables:
+            raise RecordError(f"{path}: no variable {name!r} (variables: "
+                              f"{', '.join(variables) or 'none'})")
+        container = variables[name]
+        if not isinstance(container, dict):
+            raise RecordError(f"{path}: variable {name!r} is not a struct of channels")
+    else:
+        container = variables
+    units_var = fmt.get("units_variable", "units")
+    header_var = fmt.get("header_variable", "header")
+    columns: dict[str, np.ndarray] = {}
+    meta: dict[str, Any] = {}
+    for key, value in container.items():
+        if key in (units_var, header_var):
+            continue
+        if isinstance(value, np.ndarray) and value.dtype.kind in "fiub" and value.size > 1:
+            columns[key] = np.asarray(value, dtype=float).ravel()
+    for key, value in variables.items():
+        if key in (units_var, header_var) or key in columns or isinstance(value, dict):
+            continue
+        scalar = _scalar(value)
+        if scalar is not None:
+            meta[key] = scalar
+    header = variables.get(header_var, container.get(header_var) if container is not variables
+                           else None)
+    if isinstance(header, dict):
+        for key, value in header.items():
+            scalar = _scalar(value)
+            if scalar is not None:
+                meta[key] = scalar
+    units: dict[str, str] = {}
+    unit_struct = variables.get(units_var)
+    if unit_struct is None and container is not variables:
+        unit_struct = container.get(units_var)
+    if isinstance(unit_struct, dict):
+        for key, value in unit_struct.items():
+            if isinstance(value, str):
+                units[key] = value
+    if wanted is not None:
+        columns = {k: v for k, v in columns.items() if k in wanted}
+    return Sheet(path=str(path), columns=columns, units=units, meta=meta)
+
+
+def _scalar(value: Any) -> Any:
+    if isinstance(value, str):
+        return value
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        return float(value)
+    if isinstance(value, np.ndarray) and value.size == 1 and value.dtype.kind in "fiu":
+        return float(value.ravel()[0])
+    return None
+
+
+def _load(path: Path) -> dict[str, Any]:
+    import scipy.io
+
+    try:
+        raw = scipy.io.loadmat(path, simplify_cells=True)
+    except NotImplementedError:
+        return _load_v73(path)
+    except Exception as exc:  # noqa: BLE001 - scipy raises many kinds for a bad file
+        raise RecordError(f"{path}: not a readable MATLAB file: {type(exc).__name__}: "
+                          f"{exc}") from None
+    return {k: v for k, v in raw.items() if not k.startswith("__")}
+
+
+def _load_v73(path: Path) -> dict[str, Any]:
+    """A v7.3 file is HDF5: groups are structs, datasets arrays (stored transposed)."""
+    import h5py
+
+    def convert(node: Any) -> Any:
+        if isinstance(node, h5py.Group):
+            return {k: convert(v) for k, v in node.items() if not k.startswith("#")}
+        data = node[()]
+        cls = node.attrs.get("MATLAB_class", b"")
+        cls = cls.decode() if isinstance(cls, bytes) else str(cls)
+        if cls == "char":
+            return "".join(chr(c) for c in np.asarray(data).T.ravel())
+        if isinstance(data, np.ndarray):
+            data = data.T
+            if data.ndim == 2 and 1 in data.shape:
+                data = data.ravel()
+            if data.size == 1:
+                return data.ravel()[0].item()
+        return data
+
+    try:
+        with h5py.File(path, "r") as fh:
+            return {k: convert(v) for k, v in fh.items() if not k.startswith("#")}
+    except (OSError, KeyError, ValueError) as exc:
+        raise RecordError(f"{path}: not a readable MATLAB v7.3 (HDF5) file: {exc}") from None

@@ -1,0 +1,407 @@
+"""Facility profiles: how one tank's records map onto captive's canonical channels.
+
+A profile is a TOML file. Supporting a new tank is writing one, not code::
+
+    [facility]
+    name = "Example tank"
+
+    [format]                 # how the files are written
+    kind = "csv"             # csv | xlsx | tdms | mat (default: from the file extension)
+    pattern = "*.csv"        # which files of a raw folder are records
+    delimiter = ";"
+    units_row = true         # a row of units under the channel names
+
+    [time]
+    source = "Time"          # a time channel, or give sample_rate [Hz]
+    unit = "s"
+
+    [channels.sway_fore]     # canonical name (see CANONICAL_CHANNELS)
+    source = "FY_fwd"        # the tank's channel name; or header = "key" or value = 1.0
+    unit = "kgf"             # unit after calibration (checked against the file's unit)
+    scale = 1.0              # calibration factor, unit per raw unit
+    offset = 0.0             # added after scaling [unit]
+    sign = -1                # +1 or -1: the tank's sign against captive's axes
+    full_scale = 20.0        # gauge range [unit], for the saturation flag
+    optional = false         # true: skip when a record lacks it
+
+    [geometry]               # [m] from midship, forward positive
+    x_sway_fore = 0.6
+    x_sway_aft = -0.6
+
+    [zero]
+    source = "segment"       # segment | file | header | none
+    pre = 3.0                # [s] of the record's start at rest
+    post = 3.0               # [s] of its end at rest (post-run zero, optional)
+
+    [window]
+    method = "detect"        # detect | time | distance
+
+Shipped profiles live in ``captive/profiles/``; :func:`load_profile` takes their name or a path.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+import warnings
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from ..errors import RecordError
+from .units import normalise_unit, unit_kind
+
+__all__ = [
+    "CANONICAL_CHANNELS",
+    "ChannelSpec",
+    "Profile",
+    "RecordWarning",
+    "available_profiles",
+    "load_profile",
+    "profile_from_dict",
+]
+
+
+class RecordWarning(UserWarning):
+    """Something in a raw record or a profile is suspicious but recoverable."""
+
+
+# canonical channel -> (kind of quantity, tared by default, description)
+CANONICAL_CHANNELS: dict[str, tuple[str, bool, str]] = {
+    "speed": ("speed", False, "carriage speed U at the pivot [m/s]"),
+    "drift_angle": ("angle", False, "drift angle set by the rig, at the pivot [rad]"),
+    "radius": ("length", False, "rotating arm radius to the pivot, signed, > 0 to starboard [m]"),
+    "yaw_rate": ("angular_rate", False, "yaw rate r, positive turning to starboard [rad/s]"),
+    "surge": ("force", True, "surge gauge, X [N]"),
+    "sway_fore": ("force", True, "fore sway gauge [N]"),
+    "sway_aft": ("force", True, "aft sway gauge [N]"),
+    "sway": ("force", True, "sway force Y of a balance [N]"),
+    "yaw_moment": ("moment", True, "yaw moment N of a balance about x_balance [N m]"),
+    "rudder_angle": ("angle", False, "rudder angle [rad]"),
+    "propeller_rate": ("rate", False, "propeller revolutions [1/s]"),
+    "position": ("length", False, "carriage position along the track [m]"),
+}
+
+FORMAT_KINDS = ("csv", "xlsx", "tdms", "mat")
+_EXTENSIONS = {".csv": "csv", ".txt": "csv", ".dat": "csv", ".xlsx": "xlsx", ".tdms": "tdms",
+               ".mat": "mat"}
+ZERO_SOURCES = ("segment", "file", "header", "none")
+WINDOW_METHODS = ("detect", "time", "distance")
+
+_FORMAT_KEYS = {"kind": str, "pattern": str, "delimiter": str, "decimal": str, "comment": str,
+                "units_row": bool, "encoding": str, "sheet": (str, int), "header_row": int,
+                "group": str, "variable": str, "units_variable": str, "header_variable": str}
+_RUN_KEYS = {"id": str, "test": str}
+_TIME_KEYS = {"source": str, "unit": str, "sample_rate": float}
+_CHANNEL_KEYS = {"source": str, "header": str, "value": float, "unit": str, "raw_unit": str,
+                 "scale": float, "offset": float, "sign": float, "tare": bool,
+                 "full_scale": float, "optional": bool}
+_GEOMETRY_KEYS = {"x_sway_fore": float, "x_sway_aft": float, "x_balance": float,
+                  "x_pivot": float}
+_ZERO_KEYS = {"source": str, "pre": float, "post": float, "file": str, "post_file": str,
+              "key": str, "post_key": str}
+_WINDOW_KEYS = {"method": str, "start": float, "end": float, "tolerance": float,
+                "min_duration": float, "smoothing": float, "trim": float, "lowpass": float,
+                "lowpass_order": int}
+_QUALITY_KEYS = {"min_window": float, "zero_drift": float, "speed_tolerance": float,
+                 "clip_samples": int, "gap_factor": float}
+_TABLE_KEYS = {"columns": dict, "tests": dict, "nondimensional": str, "include": list,
+               "units": dict, "inertia_corrected": bool}
+_SECTIONS = {"facility": {"name": str, "description": str}, "format": _FORMAT_KEYS,
+             "run": _RUN_KEYS, "time": _TIME_KEYS, "geometry": _GEOMETRY_KEYS,
+             "zero": _ZERO_KEYS, "window": _WINDOW_KEYS, "quality": _QUALITY_KEYS,
+             "table": _TABLE_KEYS}
+
+
+@dataclass(frozen=True)
+class ChannelSpec:
+    """How one canonical channel is found in a tank's record and made physical.
+
+    ``physical = sign * (scale * (raw - zero) + offset)`` in ``unit``, then to SI; ``zero`` is
+    the mean zero reading for a tared channel, 0 otherwise.
+
+    Attributes
+    ----------
+    name : str
+        Canonical channel name (a key of :data:`CANONICAL_CHANNELS`).
+    source : str or None
+        The tank's channel name in the file.
+    header : str or None
+        A header value that holds the quantity instead of a channel (a set drift angle...).
+    value : float or None
+        A constant, in ``unit``, when neither a channel nor a header holds it.
+    unit : str or None
+        Unit after calibration; None: the file's own unit.
+    raw_unit : str or None
+        The unit the file must state for the raw values (e.g. ``"V"``); None: as ``unit``.
+    scale, offset, sign : float
+        Calibration factor [unit per raw unit], offset [unit], and +1 or -1.
+    tare : bool
+        Subtract the zero reading (default: true for gauges, false for kinematics).
+    full_scale : float or None
+        Range of the gauge [unit]; readings at or beyond it are flagged as saturated.
+    optional : bool
+        A channel that some records lack (a rudder angle...): skipped when absent.
+    """
+
+    name: str
+    source: str | None = None
+    header: str | None = None
+    value: float | None = None
+    unit: str | None = None
+    raw_unit: str | None = None
+    scale: float = 1.0
+    offset: float = 0.0
+    sign: float = 1.0
+    tare: bool = False
+    full_scale: float | None = None
+    optional: bool = False
+
+    @property
+    def kind(self) -> str:
+        return CANONICAL_CHANNELS[self.name][0]
+
+
+@dataclass(frozen=True)
+class Profile:
+    """A facility profile, validated (see the module docstring for the TOML layout).
+
+    Attributes
+    ----------
+    name : str
+    path : str
+        Where it was read from (for messages).
+    fmt : dict
+        Reader options of ``[format]``.
+    run, time, geometry, zero, window, quality, table : dict
+        The other sections, with defaults filled in where the reduction needs them.
+    channels : dict of str to ChannelSpec
+    """
+
+    name: str
+    path: str
+    fmt: dict[str, Any] = field(default_factory=dict)
+    run: dict[str, Any] = field(default_factory=dict)
+    time: dict[str, Any] = field(default_factory=dict)
+    channels: dict[str, ChannelSpec] = field(default_factory=dict)
+    geometry: dict[str, float] = field(default_factory=dict)
+    zero: dict[str, Any] = field(default_factory=dict)
+    window: dict[str, Any] = field(default_factory=dict)
+    quality: dict[str, Any] = field(default_factory=dict)
+    table: dict[str, Any] = field(default_factory=dict)
+    description: str = ""
+
+    def format_kind(self, path: str | Path) -> str:
+        """The reader for a file: ``[format] kind``, else from the file extension."""
+        if self.fmt.get("kind"):
+            return str(self.fmt["kind"])
+        suffix = Path(path).suffix.lower()
+        if suffix not in _EXTENSIONS:
+            raise RecordError(f"{path}: cannot tell the file format from {suffix!r}; set "
+                              f"[format] kind in profile {self.path} to one of {FORMAT_KINDS}")
+        return _EXTENSIONS[suffix]
+
+    @property
+    def pattern(self) -> str:
+        if "pattern" in self.fmt:
+            return str(self.fmt["pattern"])
+        kind = self.fmt.get("kind")
+        return {"csv": "*.csv", "xlsx": "*.xlsx", "tdms": "*.tdms", "mat": "*.mat"}.get(
+            kind or "", "*")
+
+    def sources(self) -> dict[str, str]:
+        """Tank channel name -> canonical name, for the channels read from the file."""
+        return {spec.source: name for name, spec in self.channels.items() if spec.source}
+
+
+# --- loading ----------------------------------------------------------------------------------
+
+def available_profiles() -> list[str]:
+    """Names of the profiles shipped with captive."""
+    folder = resources.files("captive") / "profiles"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def load_profile(profile: str | Path | Profile | None) -> Profile:
+    """Read and validate a facility profile.
+
+    Parameters
+    ----------
+    profile : str, Path, Profile or None
+        A path to a TOML file, the name of a shipped profile (see :func:`available_profiles`),
+        a Profile (returned as is) or None (the ``captive`` profile: canonical channel names,
+        units from the file).
+
+    Raises
+    ------
+    RecordError
+        For a missing file, invalid TOML, an unknown channel, unit, format, zero source or window
+        method, or a value of the wrong type; the message names the profile and the key.
+    """
+    if isinstance(profile, Profile):
+        return profile
+    if profile is None:
+        profile = "captive"
+    path = Path(profile)
+    if not path.is_file():
+        name = str(profile)
+        shipped = resources.files("captive") / "profiles" / f"{name}.toml"
+        if path.suffix == "" and shipped.is_file():
+            text = shipped.read_text(encoding="utf-8")
+            return profile_from_dict(_parse(text, f"profile {name}"), source=f"profile {name}")
+        raise RecordError(f"{profile}: no such profile file, and not a shipped profile "
+                          f"(shipped: {', '.join(available_profiles())})")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise RecordError(f"{path}: not valid UTF-8 text: {exc}") from None
+    return profile_from_dict(_parse(text, str(path)), source=str(path))
+
+
+def _parse(text: str, source: str) -> dict[str, Any]:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise RecordError(f"{source}: not valid TOML: {exc}") from None
+
+
+def profile_from_dict(data: dict[str, Any], source: str = "profile") -> Profile:
+    """Validate a profile given as a parsed TOML mapping (see :func:`load_profile`)."""
+    known = set(_SECTIONS) | {"channels"}
+    for key in data:
+        if key not in known:
+            warnings.warn(f"{source}: unknown section or key {key!r} is ignored", RecordWarning,
+                          stacklevel=3)
+    sections = {name: _section(data, name, keys, source) for name, keys in _SECTIONS.items()}
+    fmt = sections["format"]
+    if "kind" in fmt and fmt["kind"] not in FORMAT_KINDS:
+        raise RecordError(f"{source}: [format] kind is {fmt['kind']!r}, not one of "
+                          f"{FORMAT_KINDS}")
+    time = sections["time"]
+    if "unit" in time:
+        time["unit"] = _unit(time["unit"], "time", source, "[time] unit")
+    if "sample_rate" in time and not time["sample_rate"] > 0:
+        raise RecordError(f"{source}: [time] sample_rate is {time['sample_rate']!r}, must be "
+                          "positive [Hz]")
+
+    raw_channels = data.get("channels", {})
+    if not isinstance(raw_channels, dict):
+        raise RecordError(f"{source}: channels must be tables ([channels.<name>])")
+    channels = {name: _channel(name, spec, source) for name, spec in raw_channels.items()}
+    sources = [s.source for s in channels.values() if s.source]
+    dup = {s for s in sources if sources.count(s) > 1}
+    if dup:
+        raise RecordError(f"{source}: channel {sorted(dup)[0]!r} is the source of more than one "
+                          "canonical channel")
+
+    zero = {"source": "none", **sections["zero"]}
+    if zero["source"] not in ZERO_SOURCES:
+        raise RecordError(f"{source}: [zero] source is {zero['source']!r}, not one of "
+                          f"{ZERO_SOURCES}")
+    if zero["source"] == "segment" and "pre" not in zero:
+        raise RecordError(f"{source}: [zero] source = 'segment' needs pre, the length of the "
+                          "zero segment at the record's start [s]")
+    if zero["source"] == "header" and "key" not in zero:
+        zero["key"] = "zero {source}"
+    if zero["source"] == "file" and "file" not in zero:
+        zero["file"] = "{stem}_zero{suffix}"
+
+    window = {"method": "detect", "tolerance": 0.01, "min_duration": 5.0, "smoothing": 0.5,
+              "trim": 0.0, "lowpass_order": 4, **sections["window"]}
+    if window["method"] not in WINDOW_METHODS:
+        raise RecordError(f"{source}: [window] method is {window['method']!r}, not one of "
+                          f"{WINDOW_METHODS}")
+    if window["method"] in ("time", "distance"):
+        for key in ("start", "end"):
+            if key not in window:
+                raise RecordError(f"{source}: [window] method = {window['method']!r} needs "
+                                  f"{key}")
+    quality = {"min_window": window["min_duration"], "zero_drift": 0.02,
+               "speed_tolerance": 0.01, "clip_samples": 10, "gap_factor": 1.5,
+               **sections["quality"]}
+    facility = sections["facility"]
+    return Profile(name=facility.get("name", source), path=source, fmt=fmt, run=sections["run"],
+                   time=time, channels=channels, geometry=sections["geometry"], zero=zero,
+                   window=window, quality=quality, table=sections["table"],
+                   description=facility.get("description", ""))
+
+
+def _section(data: dict[str, Any], name: str, keys: dict[str, Any],
+             source: str) -> dict[str, Any]:
+    section = data.get(name, {})
+    if not isinstance(section, dict):
+        raise RecordError(f"{source}: {name} must be a table ([{name}])")
+    out: dict[str, Any] = {}
+    for key, value in section.items():
+        if key not in keys:
+            warnings.warn(f"{source}: unknown key [{name}] {key} is ignored", RecordWarning,
+                          stacklevel=4)
+            continue
+        out[key] = _typed(value, keys[key], source, f"[{name}] {key}")
+    return out
+
+
+def _typed(value: Any, kind: Any, source: str, where: str) -> Any:
+    kinds = kind if isinstance(kind, tuple) else (kind,)
+    if float in kinds and isinstance(value, int | float) and not isinstance(value, bool):
+        if not math.isfinite(value):
+            raise RecordError(f"{source}: {where} is {value!r}, not a finite number")
+        return float(value)
+    if int in kinds and isinstance(value, int) and not isinstance(value, bool):
+        return value
+    for k in kinds:
+        if k in (str, bool, dict, list) and isinstance(value, k):
+            return value
+    names = " or ".join({str: "a string", bool: "true or false", float: "a number",
+                         int: "an integer", dict: "a table", list: "a list"}[k] for k in kinds)
+    raise RecordError(f"{source}: {where} is {value!r}, not {names}")
+
+
+def _unit(text: str, kind: str | None, source: str, where: str) -> str:
+    unit = normalise_unit(text)
+    if unit is None:
+        raise RecordError(f"{source}: {where} is {text!r}, not a known unit")
+    if kind is not None and unit_kind(unit) != kind:
+        raise RecordError(f"{source}: {where} is {text!r}, a unit of {unit_kind(unit)}, but "
+                          f"this needs a unit of {kind}")
+    return unit
+
+
+def _channel(name: str, spec: Any, source: str) -> ChannelSpec:
+    where = f"[channels.{name}]"
+    if name not in CANONICAL_CHANNELS:
+        raise RecordError(f"{source}: {where}: unknown canonical channel {name!r} (known: "
+                          f"{', '.join(CANONICAL_CHANNELS)})")
+    if not isinstance(spec, dict):
+        raise RecordError(f"{source}: {where} must be a table")
+    values: dict[str, Any] = {}
+    for key, value in spec.items():
+        if key not in _CHANNEL_KEYS:
+            warnings.warn(f"{source}: unknown key {where} {key} is ignored", RecordWarning,
+                          stacklevel=4)
+            continue
+        values[key] = _typed(value, _CHANNEL_KEYS[key], source, f"{where} {key}")
+    given = [k for k in ("source", "header", "value") if k in values]
+    if len(given) != 1:
+        raise RecordError(f"{source}: {where} needs exactly one of source (a channel), header "
+                          f"(a header value) or value (a constant); has {given or 'none'}")
+    kind, tare_default, _ = CANONICAL_CHANNELS[name]
+    raw_unit = values.get("raw_unit")
+    if "unit" in values:
+        values["unit"] = _unit(values["unit"], kind, source, f"{where} unit")
+    if raw_unit is not None:
+        values["raw_unit"] = _unit(raw_unit, None, source, f"{where} raw_unit")
+        if "unit" not in values:
+            raise RecordError(f"{source}: {where} gives raw_unit but not unit, the unit after "
+                              "calibration")
+    elif values.get("unit") is None and "value" in values:
+        raise RecordError(f"{source}: {where} value needs a unit")
+    if values.get("sign", 1.0) not in (1.0, -1.0):
+        raise RecordError(f"{source}: {where} sign is {values['sign']!r}, must be 1 or -1")
+    if values.get("scale", 1.0) == 0:
+        raise RecordError(f"{source}: {where} scale is 0")
+    if "full_scale" in values and not values["full_scale"] > 0:
+        raise RecordError(f"{source}: {where} full_scale must be positive")
+    values.setdefault("tare", tare_default)
+    return ChannelSpec(name=name, **values)

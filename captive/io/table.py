@@ -1,0 +1,149 @@
+"""Reduced tables that tanks deliver in their own layout, read through a profile.
+
+A tank may deliver steady runs already reduced, non-dimensional, with its own column names and
+test-type labels (for example the KVLCC2 table of ``data/kvlcc2-hmri-drift``). The ``[table]``
+section of a profile says how to read one::
+
+    [table]
+    nondimensional = "L^2"        # "L^2", "L*d", or "none" (dimensional X, Y [N], N [N m])
+    inertia_corrected = true      # the values are fluid forces (no rigid-body inertia in them)
+    include = ["drift angle"]     # test labels to keep (default: all that [table.tests] maps)
+
+    [table.columns]               # captive column = the tank's column
+    run = "Run No."
+    beta_deg = "beta(deg)"
+    ...
+    [table.tests]                 # the tank's label = OTT or RAT
+    "drift angle" = "OTT"
+
+:func:`read_table` returns the runs in ``runs.csv`` layout, with X, Y, N made dimensional with
+the particulars given (they are readings of the force on the model, as a campaign expects), ready
+for :meth:`captive.Campaign.from_runs`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..conventions import SYSTEMS, force_scale, moment_scale
+from ..errors import RecordError
+from .profile import Profile, load_profile
+
+__all__ = ["TABLE_COLUMNS", "read_table"]
+
+TABLE_COLUMNS = ("run", "test", "U", "beta_deg", "r_prime", "X", "Y", "N")
+_OPTIONAL = ("rudder_deg", "rps")
+
+
+def read_table(path: str | Path, profile: str | Path | Profile, *, rho: float, length: float,
+               draft: float) -> pd.DataFrame:
+    """Read a tank's reduced table into captive's runs layout.
+
+    Parameters
+    ----------
+    path : str or Path
+        The table (.csv or .xlsx).
+    profile : str, Path or Profile
+        A profile with a ``[table]`` section.
+    rho : float
+        Water density, to make forces dimensional. [kg/m^3]
+    length, draft : float
+        L and d_m of the model. [m]
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``run, test, U, beta_deg, r_prime, X, Y, N`` ([m/s], [deg], [-], [N], [N],
+        [N m]), ``test_label`` (the tank's label), ``rudder_deg`` and ``rps`` when mapped, and
+        ``X_delivered, Y_delivered, N_delivered``, the values as delivered. ``attrs`` records the
+        declared system and whether the values are fluid forces.
+
+    Raises
+    ------
+    RecordError
+        For a profile without ``[table]``, a missing column, an unmapped test label, or a value
+        that is not a number; the message names the file, row and column.
+    """
+    profile = load_profile(profile)
+    path = Path(path)
+    spec = profile.table
+    if not spec:
+        raise RecordError(f"{profile.path}: no [table] section: not a profile for reduced tables")
+    system = spec.get("nondimensional", "none")
+    if system not in (*SYSTEMS, "none"):
+        raise RecordError(f"{profile.path}: [table] nondimensional is {system!r}, not one of "
+                          f"{(*SYSTEMS, 'none')}")
+    columns = {str(k): str(v) for k, v in spec.get("columns", {}).items()}
+    tests = {str(k).strip(): str(v).strip().upper() for k, v in spec.get("tests", {}).items()}
+    for label, test in tests.items():
+        if test not in ("OTT", "RAT"):
+            raise RecordError(f"{profile.path}: [table.tests] {label!r} = {test!r}, not OTT or "
+                              "RAT")
+    missing = [c for c in TABLE_COLUMNS if c not in columns and not (c == "test" and tests
+                                                                        and len(set(tests.values()))
+                                                                        == 1)]
+    if missing:
+        raise RecordError(f"{profile.path}: [table.columns] does not map {', '.join(missing)}")
+    frame = _read(path, profile)
+    for ours, theirs in columns.items():
+        if theirs not in frame.columns:
+            raise RecordError(f"{path}: missing column {theirs!r} ({ours}) (columns: "
+                              f"{', '.join(map(str, frame.columns))})")
+    n_header = 1
+    out = pd.DataFrame(index=frame.index)
+    out["run"] = frame[columns["run"]].astype(str).str.strip()
+    labels = (frame[columns["test"]].astype(str).str.strip() if "test" in columns
+              else pd.Series([next(iter(tests))] * len(frame), index=frame.index))
+    unknown = sorted(set(labels) - set(tests))
+    if unknown:
+        raise RecordError(f"{path}: test label {unknown[0]!r} is not mapped in [table.tests] of "
+                          f"{profile.path} (mapped: {', '.join(tests) or 'none'})")
+    out["test"] = labels.map(tests)
+    out["test_label"] = labels
+    for name in ("U", "beta_deg", "r_prime", "X", "Y", "N", *_OPTIONAL):
+        if name not in columns:
+            continue
+        values = pd.to_numeric(frame[columns[name]], errors="coerce")
+        bad = ~np.isfinite(values.to_numpy(dtype=float))
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise RecordError(f"{path}: row {i + 1} (line {i + 1 + n_header}): column "
+                              f"{columns[name]!r} ({name}) is {frame[columns[name]].iloc[i]!r}, "
+                              "not a number")
+        out[name] = values.astype(float)
+    include = spec.get("include")
+    if include is not None:
+        keep = labels.isin([str(v).strip() for v in include])
+        out = out[keep]
+    speed = out["U"].to_numpy()
+    for name in ("X", "Y", "N"):
+        out[f"{name}_delivered"] = out[name]
+    if system != "none":
+        f = force_scale(system, rho, length, draft, speed)
+        m = moment_scale(system, rho, length, draft, speed)
+        out["X"], out["Y"], out["N"] = out["X"] * f, out["Y"] * f, out["N"] * m
+    out = out.reset_index(drop=True)
+    out.attrs.update({"source": str(path), "profile": profile.name, "nondimensional": system,
+                      "inertia_corrected": bool(spec.get("inertia_corrected", False))})
+    return out
+
+
+def _read(path: Path, profile: Profile) -> pd.DataFrame:
+    if not path.is_file():
+        raise RecordError(f"{path}: no such file")
+    fmt = profile.fmt
+    try:
+        if path.suffix.lower() == ".xlsx":
+            return pd.read_excel(path, sheet_name=fmt.get("sheet", 0), dtype=str,
+                                 header=int(fmt.get("header_row", 1)) - 1, engine="openpyxl")
+        return pd.read_csv(path, sep=fmt.get("delimiter", ","), dtype=str,
+                           keep_default_na=False, comment=fmt.get("comment") or None,
+                           encoding=fmt.get("encoding", "utf-8-sig"), skipinitialspace=True)
+    except pd.errors.EmptyDataError:
+        raise RecordError(f"{path}: empty file") from None
+    except (ValueError, pd.errors.ParserError, UnicodeDecodeError) as exc:
+        raise RecordError(f"{path}: cannot be read as a table: "
+                          f"{' '.join(str(exc).split())}") from None

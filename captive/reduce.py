@@ -1,0 +1,723 @@
+"""Raw records to steady runs: tare, units, steady window, gauges to X Y N, kinematics, flags.
+
+The steps, in the order of DOMAIN.md section 3, each recorded in :attr:`SteadyRun.steps`:
+
+1. Tare: subtract each gauge's mean zero reading (pre-run); a post-run zero checks drift.
+   Calibration factor, offset, sign and unit conversion to SI (:class:`captive.io.Channel`).
+2. Optional zero-phase low-pass filter (Butterworth, ``scipy.signal.sosfiltfilt``).
+3. Steady window: by time, by distance travelled, or detected from the speed channel (speed
+   within a tolerance of its plateau for a minimum length).
+4. Gauges to forces about midship: ``Y = Y_fore + Y_aft``, ``N = Y_fore x_fore + Y_aft x_aft``;
+   a balance at ``x_balance``: ``N = N_P + x_P Y``.
+5. Rotating-arm kinematics at midship: from U, beta at the pivot ``x_pivot`` and r (from the
+   arm radius, r = U / R, or a yaw-rate channel): ``u = U cos(beta)``,
+   ``v_mid = -U sin(beta) - x_pivot r``, then ``beta_mid = atan(-v_mid / u)``, ``U_mid``.
+6. Window statistics of every channel: mean, standard deviation, and the standard error of the
+   mean ``s / sqrt(n_eff)`` with the effective sample size from the autocorrelation.
+7. Quality flags: zero drift, speed not steady, short window, saturated or clipped gauge,
+   sample-rate gaps. Flags are listed with the run and in the table, never dropped silently.
+
+Rigid-body inertia is not removed here: the table holds readings, as ``runs.csv`` does, and
+:meth:`captive.Campaign.from_runs` removes inertia with :mod:`captive.inertia`, the one place it
+is done. Given a mass, :func:`reduce_record` also reports the fluid forces through that module.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from .conventions import drift_angle, velocities
+from .errors import RecordError
+from .inertia import remove_rigid_body_inertia
+from .io import RawRecord, RecordWarning, find_records, load_profile, read_record
+from .io._stats import effective_sample_size
+from .io.profile import Profile
+from .io.units import si_factor
+
+__all__ = [
+    "Flag",
+    "Reduction",
+    "SteadyRun",
+    "Window",
+    "detect_window",
+    "effective_sample_size",
+    "reduce_directory",
+    "reduce_record",
+    "window_statistics",
+]
+
+FLAG_CODES = {
+    "zero_drift": "pre- and post-run zeros of a gauge differ by more than the tolerance",
+    "speed_not_steady": "carriage speed varies in the window by more than the tolerance",
+    "window_short": "the steady window is shorter than the minimum",
+    "saturated": "a gauge reaches its full scale, or sits flat at its extreme (clipped)",
+    "sample_gaps": "the time step jumps: samples are missing",
+}
+
+
+@dataclass(frozen=True)
+class Flag:
+    """A quality flag: ``code`` (a key of ``FLAG_CODES``), ``channel`` and what was seen."""
+
+    code: str
+    channel: str
+    detail: str
+
+    def __str__(self) -> str:
+        return f"{self.code} ({self.channel}: {self.detail})"
+
+
+@dataclass(frozen=True)
+class Window:
+    """The steady window of a run.
+
+    Attributes
+    ----------
+    method : {"detect", "time", "distance"}
+    start, end : float
+        First and last sample time in the window. [s]
+    first, stop : int
+        Sample indices: the window is ``[first, stop)``.
+    detail : str
+        How it was chosen, in words.
+    """
+
+    method: str
+    start: float
+    end: float
+    first: int
+    stop: int
+    detail: str
+
+    @property
+    def duration(self) -> float:
+        return self.end - self.start
+
+    @property
+    def n_samples(self) -> int:
+        return self.stop - self.first
+
+
+@dataclass(frozen=True)
+class SteadyRun:
+    """One raw record reduced to a steady run.
+
+    Attributes
+    ----------
+    run : str
+    test : {"OTT", "RAT"}
+    path : str
+    window : Window
+    statistics : pandas.DataFrame
+        Index: quantity (canonical channels in SI, and ``U, beta, r, X, Y, N`` at midship);
+        columns ``mean, std, sem, n, n_eff, unit, sem_window, sem_zero``: ``sem_window`` is the
+        window's ``std / sqrt(n_eff)``, ``sem_zero`` what the zero reading adds, ``sem`` both
+        in quadrature.
+    flags : tuple of Flag
+    steps : tuple of str
+        Every step taken, in words with numbers.
+    row : dict
+        The run as a row of the reduced table (see :func:`reduce_directory`).
+    """
+
+    run: str
+    test: str
+    path: str
+    window: Window
+    statistics: pd.DataFrame = field(repr=False)
+    flags: tuple[Flag, ...]
+    steps: tuple[str, ...] = field(repr=False)
+    row: Mapping[str, Any] = field(repr=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain values (``json.dumps`` works)."""
+        stats = {q: {k: (v if isinstance(v, str) else float(v)) for k, v in r.items()}
+                 for q, r in self.statistics.to_dict(orient="index").items()}
+        return {"run": self.run, "test": self.test, "path": self.path,
+                "window": {"method": self.window.method, "start": self.window.start,
+                           "end": self.window.end, "n_samples": self.window.n_samples,
+                           "detail": self.window.detail},
+                "flags": [{"code": f.code, "channel": f.channel, "detail": f.detail}
+                          for f in self.flags],
+                "steps": list(self.steps), "statistics": stats}
+
+
+@dataclass(frozen=True)
+class Reduction:
+    """A folder of raw records reduced to steady runs.
+
+    Attributes
+    ----------
+    runs : tuple of SteadyRun
+    table : pandas.DataFrame
+        One row a run, in ``runs.csv`` layout plus standard errors and provenance (see
+        :func:`reduce_directory`).
+    profile : str
+    source : str
+    """
+
+    runs: tuple[SteadyRun, ...]
+    table: pd.DataFrame = field(repr=False)
+    profile: str
+    source: str
+
+    @property
+    def flagged(self) -> tuple[SteadyRun, ...]:
+        return tuple(r for r in self.runs if r.flags)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"source": self.source, "profile": self.profile, "flag_codes": FLAG_CODES,
+                "runs": [r.to_dict() for r in self.runs]}
+
+
+# --- statistics ---------------------------------------------------------------------------------
+
+def window_statistics(series: Mapping[str, np.ndarray], window: Window,
+                      units: Mapping[str, str] | None = None) -> pd.DataFrame:
+    """Mean, standard deviation and standard error of each series over a window.
+
+    The standard error is ``std / sqrt(n_eff)`` with :func:`effective_sample_size`.
+    A constant quantity (a header value) has std 0 and standard error 0.
+    """
+    names, varying = [], []
+    rows: dict[str, dict[str, Any]] = {}
+    sl = slice(window.first, window.stop)
+    n = window.n_samples
+    for name, values in series.items():
+        values = np.asarray(values, dtype=float)
+        unit = (units or {}).get(name, "")
+        if values.size == 1:
+            rows[name] = {"mean": float(values[0]), "std": 0.0, "sem": 0.0, "n": n,
+                          "n_eff": float(n), "unit": unit}
+            continue
+        names.append(name)
+        varying.append(values[sl])
+        rows[name] = {"unit": unit}
+    if varying:
+        block = np.vstack(varying)
+        mean = block.mean(axis=1)
+        std = block.std(axis=1, ddof=1) if n > 1 else np.zeros(len(names))
+        n_eff = effective_sample_size(block)
+        for i, name in enumerate(names):
+            rows[name].update({"mean": float(mean[i]), "std": float(std[i]),
+                               "sem": float(std[i] / math.sqrt(n_eff[i])), "n": n,
+                               "n_eff": float(n_eff[i])})
+    table = pd.DataFrame.from_dict(rows, orient="index")
+    return table[["mean", "std", "sem", "n", "n_eff", "unit"]]
+
+
+# --- the steady window ----------------------------------------------------------------------------
+
+def _moving_average(values: np.ndarray, k: int) -> np.ndarray:
+    if k <= 1:
+        return values
+    kernel = np.ones(k) / k
+    padded = np.pad(values, (k // 2, k - 1 - k // 2), mode="edge")
+    return np.convolve(padded, kernel, mode="valid")
+
+
+def _longest_run(mask: np.ndarray) -> tuple[int, int]:
+    """``[first, stop)`` of the longest run of True in ``mask`` (``(0, 0)`` if none)."""
+    if not mask.any():
+        return 0, 0
+    edges = np.diff(np.concatenate(([0], mask.astype(np.int8), [0])))
+    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    i = int(np.argmax(stops - starts))
+    return int(starts[i]), int(stops[i])
+
+
+def detect_window(time: np.ndarray, speed: np.ndarray, *, tolerance: float = 0.01,
+                  min_duration: float = 5.0, smoothing: float = 0.5, trim: float = 0.0,
+                  source: str = "record") -> Window:
+    """The longest stretch where the (smoothed) speed stays within a tolerance of its plateau.
+
+    Parameters
+    ----------
+    time : ndarray
+        [s]
+    speed : ndarray
+        Carriage speed. [m/s]
+    tolerance : float
+        Allowed deviation from the plateau, as a fraction of it.
+    min_duration : float
+        Shortest stretch accepted as steady. [s]
+    smoothing : float
+        Length of the moving average applied to the speed before the test. [s]
+    trim : float
+        Dropped from each end of the detected stretch. [s]
+    source : str
+        Names the record in errors.
+
+    Raises
+    ------
+    RecordError
+        When the carriage never moves, or no stretch of at least ``min_duration`` is steady.
+    """
+    dt = float(np.median(np.diff(time)))
+    smooth = _moving_average(np.asarray(speed, dtype=float), max(1, round(smoothing / dt)))
+    peak = float(np.max(np.abs(smooth)))
+    if not peak > 0:
+        raise RecordError(f"{source}: channel speed: empty window: the carriage never moves "
+                          "(speed is 0 throughout)")
+    moving = np.abs(smooth) >= 0.5 * peak
+    plateau = float(np.median(smooth[moving]))
+    first, stop = _longest_run(np.abs(smooth - plateau) <= tolerance * abs(plateau))
+    if stop > first:        # refine the plateau on the stretch found, once
+        plateau = float(np.median(smooth[first:stop]))
+        first, stop = _longest_run(np.abs(smooth - plateau) <= tolerance * abs(plateau))
+    n_trim = int(round(trim / dt))
+    first, stop = first + n_trim, stop - n_trim
+    duration = (time[stop - 1] - time[first]) if stop - first >= 2 else 0.0
+    if stop - first < 2 or duration < min_duration:
+        raise RecordError(
+            f"{source}: channel speed: empty window: no stretch of {min_duration:g} s with speed "
+            f"within {100 * tolerance:g} % of its plateau {plateau:.4g} m/s (longest: "
+            f"{max(duration, 0.0):.3g} s after trimming {trim:g} s each end)")
+    detail = (f"detected from speed: within {100 * tolerance:g} % of plateau {plateau:.5g} m/s "
+              f"(moving average {smoothing:g} s), trimmed {trim:g} s each end")
+    return Window("detect", float(time[first]), float(time[stop - 1]), first, stop, detail)
+
+
+def _range_window(values: np.ndarray, start: float, end: float, method: str, unit: str,
+                  source: str, time: np.ndarray) -> Window:
+    top = values[-1]
+    stop_value = end if end >= 0 else top + end
+    mask = (values >= start) & (values <= stop_value)
+    first, stop = _longest_run(mask)
+    what = "time" if method == "time" else "distance travelled"
+    if stop - first < 2:
+        raise RecordError(f"{source}: channel {'time' if method == 'time' else 'speed'}: empty "
+                          f"window: {what} {start:g} to {stop_value:g} {unit} holds "
+                          f"{stop - first} sample(s) (the record spans 0 to {top:.4g} {unit})")
+    detail = f"by {what}: {start:g} to {stop_value:g} {unit} from the record's start"
+    return Window(method, float(time[first]), float(time[stop - 1]), first, stop, detail)
+
+
+# --- reduction of one record ----------------------------------------------------------------
+
+def _lowpass(values: np.ndarray, cutoff: float, order: int, fs: float, where: str) -> np.ndarray:
+    from scipy.signal import butter, sosfiltfilt
+
+    if not 0 < cutoff < fs / 2:
+        raise RecordError(f"{where}: [window] lowpass = {cutoff:g} Hz must be between 0 and the "
+                          f"Nyquist frequency {fs / 2:g} Hz")
+    sos = butter(order, cutoff, fs=fs, output="sos")
+    return sosfiltfilt(sos, values, axis=-1)
+
+
+def reduce_record(record: RawRecord, profile: str | Path | Profile | None = None, *,
+                  length: float | None = None, mass: float | None = None,
+                  x_g: float | None = None) -> SteadyRun:
+    """Reduce one raw record to a steady run.
+
+    Parameters
+    ----------
+    record : RawRecord
+    profile : str, Path, Profile or None
+        Supplies the window, filter and quality settings (default: the record's own profile
+        name, else captive's defaults).
+    length : float, optional
+        Length between perpendiculars L, for r' = r L / U. [m]
+    mass, x_g : float, optional
+        Turning mass [kg] and centre of gravity from midship [m]; when given (with ``length``),
+        the row also carries the fluid forces ``X_H, Y_H, N_H`` from :mod:`captive.inertia`.
+
+    Returns
+    -------
+    SteadyRun
+
+    Raises
+    ------
+    RecordError
+        For a record without the channels a reduction needs, an empty window, or a filter that
+        cannot be applied; the message names the file and channel.
+    """
+    if profile is None:
+        profile = record.profile or None
+    prof = load_profile(profile)
+    src = record.path
+    steps: list[str] = [f"read {src}: {record.n_samples} samples, {record.sample_rate:.6g} Hz, "
+                        f"{record.time[-1] - record.time[0]:.6g} s; profile {prof.name}"]
+    flags: list[Flag] = []
+    win, qual = prof.window, prof.quality
+    if "speed" not in record.channels:
+        raise RecordError(f"{src}: channel speed: the record has no carriage speed (profile "
+                          f"{prof.path} maps {', '.join(record.channels) or 'nothing'})")
+    time = record.time
+    fs = record.sample_rate
+
+    # 1. tare and calibration, in SI
+    zero_values = record.zero.values if record.zero is not None else {}
+    si: dict[str, np.ndarray] = {}
+    units: dict[str, str] = {}
+    for name, ch in record.channels.items():
+        raw = ch.values
+        zero = zero_values.get(name, 0.0) if ch.tare else 0.0
+        if ch.tare and not ch.constant:
+            if record.zero is None:
+                steps.append(f"tare {name} ({ch.source}): none (profile [zero] source = "
+                             f"{prof.zero['source']!r})")
+            else:
+                steps.append(f"tare {name} ({ch.source}): zero {zero:.6g} raw from "
+                             f"{record.zero.kind} {record.zero.where}")
+        factor = si_factor(ch.unit)
+        cal = f"sign {ch.sign:+g}, scale {ch.scale:g}, offset {ch.offset:g} {ch.unit}"
+        steps.append(f"units {name}: {cal}; {ch.unit} x {factor:.6g} -> {ch.si_unit}")
+        si[name] = ch.si(raw, zero)
+        units[name] = ch.si_unit
+
+    # 2. zero drift between pre- and post-run zeros
+    if record.zero is not None and record.post_zero is not None:
+        for name, pre in record.zero.values.items():
+            post = record.post_zero.values.get(name)
+            if post is None:
+                continue
+            ch = record.channels[name]
+            drift = ch.si_difference(post - pre)
+            if ch.full_scale is not None:
+                limit = qual["zero_drift"] * ch.full_scale * si_factor(ch.unit)
+                basis = f"{100 * qual['zero_drift']:g} % of full scale"
+            else:
+                limit = qual["zero_drift"] * float(np.max(np.abs(si[name])))
+                basis = f"{100 * qual['zero_drift']:g} % of the record's peak"
+            steps.append(f"zero drift {name}: {drift:+.4g} {ch.si_unit} (post - pre; "
+                         f"limit {limit:.4g}, {basis})")
+            if abs(drift) > limit:
+                flags.append(Flag("zero_drift", name, f"post - pre = {drift:+.4g} "
+                                  f"{ch.si_unit}, more than {basis} ({limit:.4g})"))
+
+    # 3. optional low-pass filter
+    if "lowpass" in win:
+        order = int(win["lowpass_order"])
+        names = [n for n, v in si.items() if v.size > 1]
+        block = _lowpass(np.vstack([si[n] for n in names]), float(win["lowpass"]), order, fs,
+                         src)
+        for i, n in enumerate(names):
+            si[n] = block[i]
+        steps.append(f"low-pass: Butterworth order {order}, {win['lowpass']:g} Hz, zero phase "
+                     f"(sosfiltfilt) on {', '.join(names)}")
+
+    # 4. the steady window
+    speed = np.broadcast_to(si["speed"], time.shape)
+    window = _window(record, prof, time, speed, si)
+    steps.append(f"window: {window.detail}; {window.start:.6g} to {window.end:.6g} s, "
+                 f"{window.n_samples} samples")
+
+    # 5. gauges to forces about midship
+    derived, gauge_steps = _forces(record, si)
+    steps.extend(gauge_steps)
+
+    # 6. kinematics at midship
+    test, kin, kin_steps = _kinematics(record, si, time.shape)
+    derived.update(kin)
+    steps.extend(kin_steps)
+
+    # 7. statistics
+    stats = window_statistics({**si, **derived},
+                              window, {**units, "U": "m/s", "beta": "rad", "r": "rad/s",
+                                       "X": "N", "Y": "N", "N": "N m"})
+    steps.append("statistics: mean, std (ddof 1), standard error std/sqrt(n_eff), n_eff from "
+                 "the autocorrelation (Geyer initial monotone sequence)")
+
+    # the zero readings' own uncertainty adds to the window's, in quadrature
+    tare = _tare_errors(record, derived)
+    stats["sem_window"] = stats["sem"]
+    stats["sem_zero"] = [tare.get(q, 0.0) for q in stats.index]
+    stats["sem"] = np.hypot(stats["sem_window"], stats["sem_zero"])
+    if tare:
+        steps.append("standard errors include the zero readings' standard errors (in "
+                     "quadrature; gauges independent)")
+
+    # 8. quality flags
+    flags.extend(_quality(record, prof, window, speed, stats, time))
+    row = _row(record, test, window, stats, flags, length, mass, x_g, steps)
+    return SteadyRun(run=record.run, test=test, path=src, window=window, statistics=stats,
+                     flags=tuple(flags), steps=tuple(steps), row=row)
+
+
+def _tare_errors(record: RawRecord, derived: Mapping[str, np.ndarray]) -> dict[str, float]:
+    """Standard error [SI] that the zero reading adds to each tared channel and to X, Y, N."""
+    if record.zero is None or not record.zero.sems:
+        return {}
+    out = {name: abs(record.channels[name].si_difference(sem))
+           for name, sem in record.zero.sems.items()}
+    geo = record.geometry
+    if "surge" in out:
+        out["X"] = out["surge"]
+    if "sway_fore" in out and "sway_aft" in out:
+        f, a = out["sway_fore"], out["sway_aft"]
+        out["Y"] = math.hypot(f, a)
+        out["N"] = math.hypot(f * geo["x_sway_fore"], a * geo["x_sway_aft"])
+    elif "sway" in out:
+        out["Y"] = out["sway"]
+        out["N"] = math.hypot(out.get("yaw_moment", 0.0), geo.get("x_balance", 0.0) * out["sway"])
+    return {k: v for k, v in out.items() if k in derived or k in record.channels}
+
+
+def _window(record: RawRecord, prof: Profile, time: np.ndarray, speed: np.ndarray,
+            si: Mapping[str, np.ndarray]) -> Window:
+    win = prof.window
+    src = record.path
+    method = win["method"]
+    if method == "detect":
+        return detect_window(time, speed, tolerance=win["tolerance"],
+                             min_duration=win["min_duration"], smoothing=win["smoothing"],
+                             trim=win["trim"], source=src)
+    if method == "time":
+        return _range_window(time - time[0], win["start"], win["end"], "time", "s", src, time)
+    if "position" in si and si["position"].size > 1:
+        distance = np.abs(si["position"] - si["position"][0])
+    else:
+        step = 0.5 * (speed[1:] + speed[:-1]) * np.diff(time)
+        distance = np.concatenate(([0.0], np.cumsum(np.abs(step))))
+    return _range_window(distance, win["start"], win["end"], "distance", "m", src, time)
+
+
+def _forces(record: RawRecord, si: Mapping[str, np.ndarray]
+            ) -> tuple[dict[str, np.ndarray], list[str]]:
+    src, geo = record.path, record.geometry
+    out: dict[str, np.ndarray] = {}
+    steps: list[str] = []
+    if "surge" in si:
+        out["X"] = si["surge"]
+        steps.append("X = surge gauge")
+    has_pair = "sway_fore" in si or "sway_aft" in si
+    has_balance = "sway" in si
+    if has_pair and has_balance:
+        raise RecordError(f"{src}: the profile maps both sway gauges (sway_fore, sway_aft) and a "
+                          "balance (sway): use one or the other")
+    if has_pair:
+        for name, key in (("sway_fore", "x_sway_fore"), ("sway_aft", "x_sway_aft")):
+            if name not in si:
+                raise RecordError(f"{src}: channel {name}: a fore and aft pair needs both gauges")
+            if key not in geo:
+                raise RecordError(f"{src}: channel {name}: its position [geometry] {key} from "
+                                  "midship is not given")
+        xf, xa = geo["x_sway_fore"], geo["x_sway_aft"]
+        out["Y"] = si["sway_fore"] + si["sway_aft"]
+        out["N"] = si["sway_fore"] * xf + si["sway_aft"] * xa
+        steps.append(f"Y = sway_fore + sway_aft; N = sway_fore * ({xf:g} m) + sway_aft * "
+                     f"({xa:g} m) about midship")
+    elif has_balance:
+        out["Y"] = si["sway"]
+        if "yaw_moment" not in si:
+            raise RecordError(f"{src}: channel yaw_moment: a Y/N balance needs its yaw moment")
+        x_p = geo.get("x_balance", 0.0)
+        out["N"] = si["yaw_moment"] + x_p * si["sway"]
+        steps.append(f"Y = balance sway; N = N_P + x_P Y with x_P = {x_p:g} m (balance "
+                     "reference point to midship)")
+    else:
+        raise RecordError(f"{src}: channel sway: the record has no sway gauges (sway_fore and "
+                          "sway_aft) and no balance (sway, yaw_moment)")
+    if "X" not in out:
+        raise RecordError(f"{src}: channel surge: the record has no surge gauge")
+    return out, steps
+
+
+def _kinematics(record: RawRecord, si: Mapping[str, np.ndarray], shape: tuple[int, ...]
+                ) -> tuple[str, dict[str, np.ndarray], list[str]]:
+    src = record.path
+    speed_p = si["speed"]
+    beta_p = si["drift_angle"] if "drift_angle" in si else None
+    if beta_p is None:
+        raise RecordError(f"{src}: channel drift_angle: no drift angle (a channel, a header "
+                          "value or a constant)")
+    declared = record.test
+    steps: list[str] = []
+    r: np.ndarray | None = None
+    if declared != "OTT":
+        if "yaw_rate" in si:
+            r = si["yaw_rate"]
+            steps.append("r from the yaw-rate channel")
+        elif "radius" in si:
+            radius = si["radius"]
+            if np.any(radius == 0):
+                raise RecordError(f"{src}: channel radius: arm radius 0")
+            r = speed_p / radius
+            steps.append("r = U / R at the pivot (arm radius signed, > 0 to starboard)")
+    if r is None:
+        if declared == "RAT":
+            raise RecordError(f"{src}: channel radius: a RAT record needs the arm radius or the "
+                              "yaw rate")
+        test = "OTT"
+        r = np.zeros(1)
+    else:
+        test = "RAT" if declared == "RAT" or np.any(np.asarray(r) != 0) else "OTT"
+    x_p = float(record.geometry.get("x_pivot", 0.0))
+    u, v_p = velocities(speed_p, beta_p)
+    v = v_p - x_p * r
+    speed = np.hypot(u, v)
+    beta = drift_angle(u, v)
+    if test == "RAT" and x_p != 0:
+        steps.append(f"kinematics: drift angle set at the pivot x = {x_p:g} m: u = U cos(beta), "
+                     "v_mid = -U sin(beta) - x_pivot r, beta_mid = atan(-v_mid/u), U_mid = "
+                     "|(u, v_mid)|")
+    else:
+        steps.append("kinematics: U and beta at midship as measured" +
+                     (" (OTT: r = 0)" if test == "OTT" else " (pivot at midship)"))
+    out = {"U": np.broadcast_to(speed, shape) if speed.size == 1 and len(shape) else speed,
+           "beta": beta, "r": r}
+    return test, out, steps
+
+
+def _quality(record: RawRecord, prof: Profile, window: Window, speed: np.ndarray,
+             stats: pd.DataFrame, time: np.ndarray) -> list[Flag]:
+    qual = prof.quality
+    flags: list[Flag] = []
+    if window.duration < qual["min_window"]:
+        flags.append(Flag("window_short", "speed", f"{window.duration:.3g} s, minimum "
+                          f"{qual['min_window']:g} s"))
+    sl = slice(window.first, window.stop)
+    w_speed, w_time = speed[sl], time[sl]
+    mean = float(np.mean(w_speed))
+    tol = qual["speed_tolerance"] * abs(mean)
+    spread = float(np.std(w_speed))
+    slope = float(np.polyfit(w_time - w_time[0], w_speed, 1)[0]) if w_time.size > 2 else 0.0
+    change = abs(slope) * window.duration
+    if spread > tol or change > tol:
+        flags.append(Flag("speed_not_steady", "speed",
+                          f"std {spread:.3g} m/s, change over window {change:.3g} m/s; tolerance "
+                          f"{100 * qual['speed_tolerance']:g} % of {mean:.4g} m/s"))
+    for name, ch in record.channels.items():
+        if not ch.tare or ch.constant:
+            continue
+        raw = ch.values[sl]
+        if ch.full_scale is not None:
+            phys = np.abs(ch.physical(raw))
+            n_sat = int(np.count_nonzero(phys >= ch.full_scale))
+            if n_sat:
+                flags.append(Flag("saturated", name, f"{n_sat} samples at or beyond full scale "
+                                  f"{ch.full_scale:g} {ch.unit}"))
+                continue
+        for extreme, what in ((raw.max(), "maximum"), (raw.min(), "minimum")):
+            first, stop = _longest_run(raw == extreme)
+            if stop - first >= qual["clip_samples"] and raw.max() > raw.min():
+                flags.append(Flag("saturated", name, f"clipped: {stop - first} consecutive "
+                                  f"samples at its {what} {extreme:.6g} (raw) from t = "
+                                  f"{w_time[first]:.4g} s"))
+                break
+            if raw.max() == raw.min():
+                flags.append(Flag("saturated", name, f"flat: all {raw.size} window samples "
+                                  f"equal {extreme:.6g} (raw): dead or saturated gauge"))
+                break
+    step = np.diff(time)
+    median = float(np.median(step))
+    gaps = np.flatnonzero(step > qual["gap_factor"] * median)
+    if gaps.size:
+        worst = int(gaps[np.argmax(step[gaps])])
+        flags.append(Flag("sample_gaps", "time", f"{gaps.size} gap(s) over "
+                          f"{qual['gap_factor']:g} x the {median:.4g} s step; largest "
+                          f"{step[worst]:.4g} s after t = {time[worst]:.6g} s"))
+    return flags
+
+
+def _row(record: RawRecord, test: str, window: Window, stats: pd.DataFrame,
+         flags: Sequence[Flag], length: float | None, mass: float | None, x_g: float | None,
+         steps: list[str]) -> dict[str, Any]:
+    mean, sem, std = stats["mean"], stats["sem"], stats["std"]
+    U, beta, r = float(mean["U"]), float(mean["beta"]), float(mean["r"])
+    if test == "OTT":
+        r_prime = 0.0
+    elif length is not None:
+        r_prime = r * length / U
+    else:
+        r_prime = float("nan")
+    row: dict[str, Any] = {
+        "run": record.run, "test": test, "U": U, "beta_deg": math.degrees(beta),
+        "r_prime": r_prime, "X": float(mean["X"]), "Y": float(mean["Y"]), "N": float(mean["N"]),
+        "U_se": float(sem["U"]), "beta_deg_se": math.degrees(float(sem["beta"])),
+        "X_se": float(sem["X"]), "Y_se": float(sem["Y"]), "N_se": float(sem["N"]),
+        "X_sd": float(std["X"]), "Y_sd": float(std["Y"]), "N_sd": float(std["N"]),
+        "r": r, "R": U / r if r != 0 else float("inf"),
+    }
+    if "rudder_angle" in mean.index:
+        row["rudder_deg"] = math.degrees(float(mean["rudder_angle"]))
+    if "propeller_rate" in mean.index:
+        row["rps"] = float(mean["propeller_rate"])
+    if mass is not None and length is not None and x_g is not None:
+        X_H, Y_H, N_H = remove_rigid_body_inertia(row["X"], row["Y"], row["N"], U, beta,
+                                                  r_prime if test == "RAT" else 0.0,
+                                                  length=length, mass=mass, x_g=x_g)
+        row.update({"X_H": float(X_H), "Y_H": float(Y_H), "N_H": float(N_H)})
+        steps.append(f"inertia: fluid forces X_H, Y_H, N_H with m = {mass:g} kg, x_G = {x_g:g} m "
+                     "(captive.inertia)")
+    row.update({"window_start": window.start, "window_end": window.end,
+                "window_method": window.method, "n_samples": window.n_samples,
+                "n_eff_Y": float(stats.loc["Y", "n_eff"]),
+                "flags": " ".join(dict.fromkeys(f.code for f in flags)),
+                "flag_details": "; ".join(str(f) for f in flags),
+                "file": Path(record.path).name})
+    return row
+
+
+# --- a folder of records --------------------------------------------------------------------
+
+def reduce_directory(raw_dir: str | Path, profile: str | Path | Profile | None = None, *,
+                     length: float | None = None, mass: float | None = None,
+                     x_g: float | None = None) -> Reduction:
+    """Reduce every raw record of a folder to a steady run.
+
+    Parameters
+    ----------
+    raw_dir : str or Path
+        Folder of records (the files matching the profile's ``[format] pattern``).
+    profile : str, Path, Profile or None
+        Facility profile (a path or a shipped profile's name).
+    length : float, optional
+        L [m], for r'. Without it RAT runs have r_prime NaN (and a warning).
+    mass, x_g : float, optional
+        See :func:`reduce_record`.
+
+    Returns
+    -------
+    Reduction
+        ``table`` columns: ``run, test, U [m/s], beta_deg [deg], r_prime, X, Y [N], N [N m]``
+        (tared readings about midship, as ``runs.csv``); standard errors ``U_se, beta_deg_se,
+        X_se, Y_se, N_se`` and standard deviations ``X_sd, Y_sd, N_sd``; ``r`` [rad/s] and ``R``
+        [m] at midship; ``rudder_deg`` and ``rps`` when recorded; the window (``window_start``,
+        ``window_end`` [s], ``window_method``, ``n_samples``, ``n_eff_Y``); ``flags`` (codes)
+        and ``flag_details``; ``file``.
+
+    Raises
+    ------
+    RecordError
+        For an empty folder, duplicate run ids, or any record that cannot be reduced (the
+        message names the file and channel).
+
+    Warns
+    -----
+    RecordWarning
+        Listing the flagged runs, and when RAT runs lack r' for want of ``length``.
+    """
+    prof = load_profile(profile)
+    files = find_records(raw_dir, prof)
+    if not files:
+        raise RecordError(f"{raw_dir}: no raw records matching {prof.pattern!r} (profile "
+                          f"{prof.path})")
+    runs: list[SteadyRun] = []
+    seen: dict[str, str] = {}
+    for path in files:
+        run = reduce_record(read_record(path, prof), prof, length=length, mass=mass, x_g=x_g)
+        if run.run in seen:
+            raise RecordError(f"{path}: run id {run.run!r} is also the run id of {seen[run.run]}")
+        seen[run.run] = str(path)
+        runs.append(run)
+    table = pd.DataFrame([r.row for r in runs])
+    flagged = [r for r in runs if r.flags]
+    if flagged:
+        listing = "; ".join(f"run {r.run}: {', '.join(str(f) for f in r.flags)}"
+                            for r in flagged)
+        warnings.warn(f"{raw_dir}: {len(flagged)} of {len(runs)} runs flagged: {listing}",
+                      RecordWarning, stacklevel=2)
+    if length is None and (table["test"] == "RAT").any():
+        warnings.warn(f"{raw_dir}: RAT runs have r_prime NaN: give the model length L to "
+                      "compute r' = r L / U", RecordWarning, stacklevel=2)
+    return Reduction(runs=tuple(runs), table=table, profile=prof.name, source=str(raw_dir))
