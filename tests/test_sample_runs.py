@@ -201,3 +201,21 @@ def test_faulty_example_fails_as_its_readme_says(name):
         assert fragment in str(info.value)
         if kind is IdentifiabilityError:
             assert set(info.value.terms) == {"Ybr", "Nrrb", "Nbbr"}
+
+
+def test_nonlinear_truth_is_kijima_1990_mapped_onto_the_inoue_form():
+    """The generator's own transcription agrees with captive.formulas.kijima1990."""
+    from captive.formulas import kijima1990
+
+    for spec in SPECS.values():
+        args = (spec.L, spec.B, spec.d_m, spec.C_B)
+        even = kijima1990.even_keel_derivatives(*args, mass_prime=0.2)
+        factors = kijima1990.trim_factors(*args, spec.trim) if spec.trim else {}
+        f = {name: float(np.clip(factors.get(name, 1.0), 0.5, 2.0))    # sample_data's clip
+             for name in ("Ybb", "Yrr", "Ybrr")}
+        mine = sample_data.kijima_nonlinear(*args, spec.trim)
+        expected = {"Ybb": even["Ybb"] * f["Ybb"], "Yrr": even["Yrr"] * f["Yrr"],
+                    "Ybr": 2 / 3 * even["Ybrr"] * f["Ybrr"], "Nrr": even["Nrr"],
+                    "Nrrb": even["Nbrr"], "Nbbr": even["Nbbr"]}
+        for name, value in expected.items():
+            assert mine[name] == pytest.approx(value, rel=1e-12), (spec.name, name)
