@@ -71,9 +71,33 @@ def _parser() -> argparse.ArgumentParser:
                     help="fitting method (default: ols)")
     cm.add_argument("--json", metavar="FILE|-", help="write JSON to FILE, or to stdout with '-'")
 
+    b = sub.add_parser("refit", help="refit every campaign under ROOT and write reports")
+    b.add_argument("root", help="folder searched for campaigns (directories with campaign.toml)")
+    b.add_argument("--out", required=True, help="output folder for the reports")
+    b.add_argument("--model", default="inoue1981", choices=sorted(MODELS),
+                   help="model form (default: inoue1981)")
+    b.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
+    b.add_argument("--format", default="csv,json,md,html",
+                   help="comma-separated report formats from csv,json,md,html,tex,xlsx "
+                        "(default csv,json,md,html)")
+    b.add_argument("--force", action="store_true",
+                   help="refit campaigns whose inputs did not change")
+
     m = sub.add_parser("formulas", help="evaluate the approximate formulae for a campaign")
-    m.add_argument("path", help="campaign directory")
+    m.add_argument("path", help="campaign directory, or a campaign.toml (or a directory "
+                   "holding one without runs.csv) of a ship in one condition")
     m.add_argument("--json", metavar="FILE|-", help="write JSON to FILE, or to stdout with '-'")
+
+    # --- compare (captive.compare, captive.stability) ---
+    c = sub.add_parser("compare", help="compare fitted derivatives and force curves with the "
+                       "approximate formulae; across campaigns, against k, hull form and trim")
+    c.add_argument("paths", nargs="+", metavar="PATH",
+                   help="campaign directories, or folders holding campaign directories")
+    c.add_argument("--reference", default="inoue1981", choices=sorted(MODELS),
+                   help="model form whose fit stands for the measured curves (default: "
+                   "inoue1981)")
+    c.add_argument("--json", metavar="FILE|-", help="write JSON to FILE, or to stdout with '-'")
+    # --- end compare ---
     return p
 
 
@@ -212,14 +236,29 @@ def _cmd_compare_models(args: argparse.Namespace) -> int:
 
 
 def _cmd_formulas(args: argparse.Namespace) -> int:
-    campaign = load_campaign(args.path)
-    estimates = estimate_all(campaign)
+    from pathlib import Path
+
+    from .formulas import load_particulars, particulars_of
+
+    path = Path(args.path)
+    folder = path.parent if path.suffix == ".toml" else path
+    if path.suffix != ".toml" or path.name == "campaign.toml":
+        has_runs = (folder / "runs.csv").is_file()
+    else:
+        has_runs = False
+    if has_runs or not (folder.is_dir() or path.is_file()):
+        campaign = load_campaign(args.path)          # (also the error for a missing path)
+        name, p = campaign.name, particulars_of(campaign)
+    else:
+        p = load_particulars(path)
+        name = str(p["name"])
+    estimates = estimate_all(p)
     if args.json:
-        _write_json(args.json, {"campaign": campaign.name,
+        _write_json(args.json, {"campaign": name,
                                 "formulas": {n: e.values for n, e in estimates.items()}})
     if args.json != "-":
-        print(f"campaign {campaign.name}: ship {campaign.ship.name}, k = {campaign.k:.4f}, "
-              f"tau/d_m = {campaign.trim_ratio:.3f}")
+        print(f"campaign {name}: ship {p['ship']}, k = {p['k']:.4f}, "
+              f"tau/d_m = {p['trim'] / p['d_m']:.3f}")
         for name, est in estimates.items():
             fs = REGISTRY[name]
             print(f"\n{name}: {fs.source}; eqs {fs.equations}; {fs.system} system, "
@@ -231,8 +270,108 @@ def _cmd_formulas(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-_COMMANDS = {"fit": _cmd_fit, "formulas": _cmd_formulas}
+def _cmd_refit(args: argparse.Namespace) -> int:
+    import signal
+
+    from .batch import refit
+
+    if args.jobs < 1:
+        raise _UsageError(f"captive refit: --jobs must be at least 1, not {args.jobs}")
+    formats = [f.strip() for f in args.format.split(",") if f.strip()]
+
+    def _terminate(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    bar = _progress_bar()
+    try:
+        summary = refit(args.root, args.out, model=args.model, formats=formats,
+                        force=args.force, jobs=args.jobs, progress=bar)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        if bar is not None:
+            bar.close()
+    for outcome in summary.outcomes:
+        if outcome.status == "failed":
+            _say(f"failed: {outcome.relative}: {outcome.error}", sys.stderr)
+        for w in outcome.warnings:
+            _say(f"warning: {outcome.relative}: {w}", sys.stderr)
+    print(f"refit {len(summary.outcomes)} campaigns under {args.root} in "
+          f"{summary.seconds:.1f} s: {summary.n_ok} fitted, {summary.n_skipped} unchanged "
+          f"(skipped), {summary.n_failed} failed; reports in {args.out}")
+    return summary.exit_code
+
+
+class _ProgressBar:
+    """A tqdm bar on stderr, made on the first call (when the total is known)."""
+
+    def __init__(self) -> None:
+        self._bar: Any = None
+
+    def __call__(self, outcome: Any, done: int, total: int) -> None:
+        if self._bar is None:
+            from tqdm import tqdm
+
+            self._bar = tqdm(total=total, unit="campaign", file=sys.stderr)
+        self._bar.set_postfix_str(outcome.relative[-30:], refresh=False)
+        self._bar.update(1)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+
+
+def _progress_bar() -> _ProgressBar | None:
+    """A progress bar when stderr is a terminal; none in pipes, logs and CI."""
+    return _ProgressBar() if sys.stderr.isatty() else None
+
+
+_COMMANDS = {"fit": _cmd_fit, "formulas": _cmd_formulas, "refit": _cmd_refit}
 _COMMANDS["compare-models"] = _cmd_compare_models
+
+
+# --- compare (captive.compare, captive.stability) ---
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import (
+        compare,
+        hull_form_regression,
+        k_regression,
+        linear_derivative_table,
+        load_campaigns,
+        nonlinear_derivative_table,
+        records,
+        trim_ratio_table,
+    )
+
+    campaigns = load_campaigns(args.paths)
+    comparisons = {c.name: compare(c, reference=args.reference) for c in campaigns}
+    across: dict[str, Any] | None = None
+    tables: dict[str, Any] = {}
+    if len(campaigns) > 1:
+        fits = {n: cmp.fits["inoue1981"] for n, cmp in comparisons.items()
+                if "inoue1981" in cmp.fits}
+        kfits = {n: cmp.fits["kijima1990"] for n, cmp in comparisons.items()
+                 if "kijima1990" in cmp.fits}
+        linear = linear_derivative_table(campaigns, fits=fits)
+        nonlinear = nonlinear_derivative_table(campaigns, fits=kfits)
+        tables = {"linear_derivatives": linear, "k_regression": k_regression(linear),
+                  "nonlinear_derivatives": nonlinear,
+                  "hull_form_regression": hull_form_regression(nonlinear),
+                  "trim_ratios": trim_ratio_table(campaigns, fits=fits)}
+        across = {name: records(t) for name, t in tables.items()}
+    if args.json:
+        _write_json(args.json, {"campaigns": {n: c.to_dict() for n, c in comparisons.items()},
+                                "across": across})
+    if args.json != "-":
+        print("\n\n".join(c.summary() for c in comparisons.values()))
+        for name, table in tables.items():
+            print(f"\n{name}:")
+            print(table.to_string(index=False, float_format=lambda v: f"{v:.5g}"))
+    return EXIT_OK
+
+
+_COMMANDS["compare"] = _cmd_compare
+# --- end compare ---
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,0 +1,303 @@
+"""Batch refit of an archive: every campaign under a root, a report each, and the batch tables.
+
+- Campaigns are the directories holding a ``campaign.toml`` under the root.
+- Each is loaded, fitted and reported in its own task; a bad campaign becomes a row of the
+  failures table and never stops the others.
+- Tasks run on any :class:`concurrent.futures.Executor` (a process pool by default; a cluster
+  engine's executor, e.g. Dask's ``Client.get_executor()``, works the same way).
+- Every file is written atomically through a temporary folder inside the output directory, so
+  a killed refit leaves the old file or the new one, never a part of one.
+- A campaign whose inputs (file contents, model, formats, captive version) hash as at its last
+  refit is skipped unless ``force``.
+
+The library never prints: :func:`refit` reports progress to a callback.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import time
+import traceback
+import warnings
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from . import __version__
+from .analysis import analyse
+from .atomic import atomic_write_bytes
+from .campaign import load_campaign
+from .errors import CaptiveError
+from .report import batch_report, campaign_report, coefficient_rows
+from .report.writers import FORMATS, render_table_csv, write_report
+
+__all__ = ["CampaignOutcome", "RefitSummary", "discover", "refit", "TMP_DIR", "STATE_FILE"]
+
+TMP_DIR = ".captive-tmp"
+STATE_FILE = ".refit-state.json"
+CAMPAIGNS_DIR = "campaigns"
+
+
+@dataclass(frozen=True)
+class CampaignJob:
+    """One campaign to refit (a plain, picklable description)."""
+
+    path: str
+    relative: str
+    out_dir: str
+    model: str
+    formats: tuple[str, ...]
+    force: bool
+    tmp_dir: str
+
+
+@dataclass(frozen=True)
+class CampaignOutcome:
+    """What became of one campaign: ``status`` is ``"ok"``, ``"skipped"`` or ``"failed"``."""
+
+    relative: str
+    status: str
+    name: str = ""
+    error: str = ""
+    warnings: tuple[str, ...] = ()
+    rows: tuple[dict[str, Any], ...] = ()
+    files: tuple[str, ...] = ()
+    seconds: float = 0.0
+
+
+@dataclass(frozen=True)
+class RefitSummary:
+    """The batch's outcome: per-campaign outcomes and the batch tables written."""
+
+    outcomes: tuple[CampaignOutcome, ...]
+    coefficients: pd.DataFrame = field(repr=False)
+    failures: pd.DataFrame = field(repr=False)
+    files: tuple[str, ...] = ()
+    seconds: float = 0.0
+
+    @property
+    def n_ok(self) -> int:
+        return sum(o.status == "ok" for o in self.outcomes)
+
+    @property
+    def n_skipped(self) -> int:
+        return sum(o.status == "skipped" for o in self.outcomes)
+
+    @property
+    def n_failed(self) -> int:
+        return sum(o.status == "failed" for o in self.outcomes)
+
+    @property
+    def exit_code(self) -> int:
+        """0 when every campaign succeeded (or was up to date), 1 when some failed."""
+        return 1 if self.n_failed else 0
+
+
+def discover(root: str | Path, *, exclude: Iterable[str | Path] = ()) -> list[Path]:
+    """Every directory under ``root`` (itself included) holding a ``campaign.toml``, sorted.
+
+    Hidden directories and those under ``exclude`` (e.g. the output directory) are skipped.
+    """
+    root = Path(root)
+    if not root.is_dir():
+        raise CaptiveError(f"{root}: no such directory")
+    skip = [Path(e).resolve() for e in exclude]
+    found = []
+    for dirpath, dirnames, filenames in os.walk(root):
+        here = Path(dirpath).resolve()
+        if any(here == s or s in here.parents for s in skip):
+            dirnames[:] = []
+            continue
+        dirnames[:] = sorted(d for d in dirnames if not d.startswith("."))
+        if "campaign.toml" in filenames:
+            found.append(Path(dirpath))
+    return sorted(found)
+
+
+def input_hash(campaign_dir: Path, model: str, formats: Sequence[str]) -> str:
+    """Content hash of a campaign's files and the refit options."""
+    h = hashlib.sha256(f"captive {__version__}|{model}|{','.join(formats)}".encode())
+    for path in sorted(p for p in campaign_dir.rglob("*") if p.is_file()):
+        rel = path.relative_to(campaign_dir).as_posix()
+        if any(part.startswith(".") for part in rel.split("/")):
+            continue
+        h.update(b"\0" + rel.encode() + b"\0")
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def run_campaign(job: CampaignJob) -> CampaignOutcome:
+    """Refit one campaign and write its reports; never raises for a bad campaign."""
+    start = time.perf_counter()
+    src, out = Path(job.path), Path(job.out_dir)
+    stem = src.name
+    state_path = out / STATE_FILE
+    try:
+        digest = input_hash(src, job.model, job.formats)
+    except OSError as exc:
+        return CampaignOutcome(job.relative, "failed", error=_one_line(f"{src}: {exc}"))
+    expected = [out / f"{stem}{FORMATS[f][0]}" for f in job.formats]
+    if not job.force and state_path.is_file() and all(p.is_file() for p in expected):
+        try:
+            state = json.loads(state_path.read_text())
+        except (OSError, ValueError):
+            state = {}
+        if state.get("hash") == digest:
+            return CampaignOutcome(job.relative, "skipped", name=state.get("name", ""),
+                                   warnings=tuple(state.get("warnings", ())),
+                                   rows=tuple(state.get("rows", ())),
+                                   files=tuple(str(p) for p in expected),
+                                   seconds=time.perf_counter() - start)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            campaign = load_campaign(src)
+            analysis = analyse(campaign, model=job.model)
+            figures = {}
+            if "html" in job.formats:
+                figures = _figures(analysis)
+            rows = coefficient_rows(analysis)
+            report = campaign_report(analysis, figures=figures, coefficients=rows)
+            files = write_report(report, out, stem, job.formats, tmp_dir=job.tmp_dir)
+        except CaptiveError as exc:
+            return CampaignOutcome(job.relative, "failed", error=_one_line(str(exc)),
+                                   warnings=tuple(_one_line(str(w.message)) for w in caught),
+                                   seconds=time.perf_counter() - start)
+        except Exception as exc:  # noqa: BLE001 - one campaign's bug must not stop the batch
+            where = traceback.extract_tb(exc.__traceback__)[-1]
+            return CampaignOutcome(
+                job.relative, "failed",
+                error=_one_line(f"{src}: internal error {type(exc).__name__}: {exc} "
+                                f"(at {Path(where.filename).name}:{where.lineno})"),
+                seconds=time.perf_counter() - start)
+    records = tuple({"path": job.relative, **r} for r in rows.to_dict(orient="records"))
+    notes = tuple(_one_line(str(w.message)) for w in caught)
+    state = {"hash": digest, "name": campaign.name, "warnings": list(notes),
+             "rows": list(records)}
+    atomic_write_bytes(state_path, json.dumps(state, allow_nan=True).encode(), fsync=False,
+                       tmp_dir=job.tmp_dir)
+    return CampaignOutcome(job.relative, "ok", name=campaign.name, warnings=notes, rows=records,
+                           files=tuple(str(p) for p in files),
+                           seconds=time.perf_counter() - start)
+
+
+def _figures(analysis: Any) -> dict[str, bytes]:
+    from .plot import campaign_figure, figure_png
+
+    fig = campaign_figure(analysis.result, analysis.campaign)
+    return {f"{analysis.campaign.name}: force curves and residuals": figure_png(fig)}
+
+
+def refit(root: str | Path, out: str | Path, *, model: str = "inoue1981",
+          formats: Sequence[str] = ("json", "csv"), force: bool = False, jobs: int = 1,
+          executor: Executor | None = None,
+          progress: Callable[[CampaignOutcome, int, int], None] | None = None) -> RefitSummary:
+    """Refit every campaign under ``root``, writing reports and batch tables under ``out``.
+
+    Parameters
+    ----------
+    root : path
+        Folder searched for campaigns (directories holding ``campaign.toml``).
+    out : path
+        Output folder: ``campaigns/<relative path>/<name>.<ext>`` per campaign, and the batch
+        tables ``coefficients.csv``, ``failures.csv`` and ``batch.<ext>``.
+    model : str
+        Model form fitted to every campaign.
+    formats : sequence of str
+        Report formats (``csv, json, md, html, tex, xlsx``).
+    force : bool
+        Refit campaigns whose inputs did not change since the last refit.
+    jobs : int
+        Worker processes when no ``executor`` is given (1: run in this process).
+    executor : concurrent.futures.Executor, optional
+        Runs the campaign tasks (any Executor: a process pool, Dask's
+        ``Client.get_executor()``, ...). It is not shut down here.
+    progress : callable, optional
+        Called as ``progress(outcome, done, total)`` after each campaign.
+    """
+    start = time.perf_counter()
+    formats = tuple(dict.fromkeys(formats))
+    unknown = [f for f in formats if f not in FORMATS]
+    if unknown or not formats:
+        raise CaptiveError(f"unknown report format {', '.join(unknown) or '(none)'}; use "
+                           f"{', '.join(FORMATS)}")
+    from .models import get_model
+
+    get_model(model)                                        # unknown model: usage error
+    root, out = Path(root), Path(out)
+    campaigns = discover(root, exclude=[out])
+    tmp = out / TMP_DIR
+    if tmp.exists():
+        shutil.rmtree(tmp)                                  # leftovers of a killed refit
+    tmp.mkdir(parents=True)
+    jobs_list = [CampaignJob(path=str(p), relative=p.relative_to(root).as_posix() or ".",
+                             out_dir=str(out / CAMPAIGNS_DIR / (p.relative_to(root).as_posix()
+                                                                or root.resolve().name)),
+                             model=model, formats=formats, force=force, tmp_dir=str(tmp))
+                 for p in campaigns]
+    outcomes: list[CampaignOutcome] = []
+    total = len(jobs_list)
+    own_pool = None
+    if executor is None and jobs > 1 and total > 1:
+        own_pool = executor = ProcessPoolExecutor(max_workers=jobs)
+    try:
+        if executor is None:
+            for job in jobs_list:
+                outcomes.append(run_campaign(job))
+                if progress:
+                    progress(outcomes[-1], len(outcomes), total)
+        else:
+            futures = {executor.submit(run_campaign, job): job for job in jobs_list}
+            try:
+                for fut in as_completed(futures):
+                    try:
+                        outcome = fut.result()
+                    except Exception as exc:  # noqa: BLE001 - a worker died: record, go on
+                        outcome = CampaignOutcome(futures[fut].relative, "failed",
+                                                  error=_one_line(f"worker failed: {exc!r}"))
+                    outcomes.append(outcome)
+                    if progress:
+                        progress(outcome, len(outcomes), total)
+            except BaseException:
+                for fut in futures:
+                    fut.cancel()
+                raise
+    finally:
+        if own_pool is not None:
+            own_pool.shutdown(wait=True, cancel_futures=True)
+    outcomes.sort(key=lambda o: o.relative)
+    coefficients, failures = _batch_tables(outcomes)
+    files = _write_batch(out, coefficients, failures, formats, str(tmp))
+    shutil.rmtree(tmp, ignore_errors=True)
+    return RefitSummary(outcomes=tuple(outcomes), coefficients=coefficients, failures=failures,
+                        files=tuple(files), seconds=time.perf_counter() - start)
+
+
+def _batch_tables(outcomes: Sequence[CampaignOutcome]) -> tuple[pd.DataFrame, pd.DataFrame]:
+    rows = [r for o in outcomes if o.status != "failed" for r in o.rows]
+    coefficients = pd.DataFrame(rows)
+    failures = pd.DataFrame([{"path": o.relative, "error": o.error} for o in outcomes
+                             if o.status == "failed"], columns=["path", "error"])
+    return coefficients, failures
+
+
+def _write_batch(out: Path, coefficients: pd.DataFrame, failures: pd.DataFrame,
+                 formats: Sequence[str], tmp: str) -> list[str]:
+    files = [atomic_write_bytes(out / "coefficients.csv", render_table_csv(coefficients),
+                                fsync=False, tmp_dir=tmp),
+             atomic_write_bytes(out / "failures.csv", render_table_csv(failures), fsync=False,
+                                tmp_dir=tmp)]
+    report = batch_report(coefficients, failures)
+    files += write_report(report, out, "batch", formats, tmp_dir=tmp)
+    return [str(f) for f in files]

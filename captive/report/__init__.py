@@ -1,0 +1,174 @@
+"""Coefficient reports: one campaign or a batch, in CSV, JSON, Markdown, HTML, LaTeX and xlsx.
+
+A :class:`Report` is plain data (metadata and named tables) made from a
+:class:`~captive.analysis.CampaignAnalysis` by :func:`campaign_report`, or from many by
+:func:`batch_report`. The writers in :mod:`captive.report.writers` only format it. Reports are
+reproducible byte for byte: no timestamps unless asked for.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from .. import __version__
+from ..analysis import CampaignAnalysis
+from ..formulas import REGISTRY
+
+__all__ = ["Report", "SCHEMA_VERSION", "batch_report", "campaign_report", "coefficient_rows",
+           "schema"]
+
+SCHEMA_VERSION = "1.0"
+
+
+def schema() -> dict[str, Any]:
+    """The JSON Schema of the JSON reports (``schema_version`` 1.0)."""
+    import json
+    from importlib.resources import files
+
+    return json.loads(files(__package__).joinpath("schema.json").read_text())
+
+
+@dataclass(frozen=True)
+class Report:
+    """A report as data.
+
+    Attributes
+    ----------
+    kind : {"campaign", "batch"}
+    title : str
+    meta : dict
+        Plain values: ship, condition, model, conventions, runs used, ...
+    tables : dict of DataFrame
+        Named tables in reading order.
+    notes : tuple of str
+    figures : dict of bytes
+        PNG images by caption (HTML embeds them; other formats ignore them).
+    """
+
+    kind: str
+    title: str
+    meta: Mapping[str, Any]
+    tables: Mapping[str, pd.DataFrame]
+    notes: tuple[str, ...] = ()
+    figures: Mapping[str, bytes] = field(default_factory=dict)
+
+
+def coefficient_rows(analysis: CampaignAnalysis) -> pd.DataFrame:
+    """The tidy coefficient table of one campaign: one row per coefficient, with its context."""
+    c, r = analysis.campaign, analysis.result
+    coefs = r.coefficients.reset_index(names="name")
+    same_form = [n for n, fs in REGISTRY.items() if fs.model == r.model
+                 and fs.system == r.conventions.system and fs.basis == r.conventions.basis]
+    frame = pd.DataFrame({
+        "campaign": c.name, "ship": c.ship.name, "condition": c.condition.label,
+        "k": c.k, "trim_ratio": c.trim_ratio, "model": r.model,
+        "system": r.conventions.system, "basis": r.conventions.basis,
+        "added_mass": r.conventions.added_mass, "name": coefs["name"],
+        "equation": coefs["equation"], "value": coefs["value"], "stderr": coefs["stderr"],
+        "ci_low": coefs["ci_low"], "ci_high": coefs["ci_high"],
+    })
+    for name in same_form:
+        values = analysis.formulas[name].values
+        frame[f"formula_{name}"] = [values.get(n, np.nan) for n in frame["name"]]
+    return frame
+
+
+def _particulars_table(analysis: CampaignAnalysis) -> pd.DataFrame:
+    p = analysis.campaign.particulars()
+    units = {"L": "m", "B": "m", "d_m": "m", "trim": "m", "mass": "kg", "x_G": "m",
+             "rho": "kg/m^3"}
+    rows = [(k, v, units.get(k, "")) for k, v in p.items() if k not in ("ship", "condition")]
+    return pd.DataFrame(rows, columns=["quantity", "value", "unit"])
+
+
+def _runs_table(analysis: CampaignAnalysis) -> pd.DataFrame:
+    runs = analysis.campaign.runs
+    cols = ["run", "test", "U", "beta_deg", "r_prime", "X_prime", "Y_prime", "N_prime"]
+    return runs[cols].reset_index(drop=True)
+
+
+def _formula_table(analysis: CampaignAnalysis) -> pd.DataFrame:
+    rows = []
+    for name, est in analysis.formulas.items():
+        fs = REGISTRY[name]
+        for coef, value in est.values.items():
+            rows.append({"set": name, "model": fs.model, "system": fs.system,
+                         "basis": fs.basis, "added_mass": fs.added_mass, "name": coef,
+                         "value": value})
+    return pd.DataFrame(rows, columns=["set", "model", "system", "basis", "added_mass", "name",
+                                       "value"])
+
+
+def campaign_report(analysis: CampaignAnalysis, *,
+                    figures: Mapping[str, bytes] | None = None,
+                    coefficients: pd.DataFrame | None = None) -> Report:
+    """The report of one campaign's analysis.
+
+    ``coefficients`` may pass in :func:`coefficient_rows` of the same analysis, if already made.
+    """
+    c, r = analysis.campaign, analysis.result
+    tests = c.runs["test"].value_counts()
+    rat = c.runs[c.runs["test"] == "RAT"]
+    meta = {
+        "schema_version": SCHEMA_VERSION, "captive_version": __version__,
+        "campaign": c.name, "ship": c.ship.name, "condition": c.condition.label,
+        "model": r.model, "method": r.method, "confidence": 1.0 - r.alpha,
+        "conventions": r.conventions.to_dict(),
+        "runs": {"n": int(c.n_runs), "n_ott": int(tests.get("OTT", 0)),
+                 "n_rat": int(tests.get("RAT", 0)),
+                 "beta_deg_range": [float(c.runs["beta_deg"].min()),
+                                    float(c.runs["beta_deg"].max())],
+                 "r_prime_values": sorted({round(float(v), 6) for v in rat["r_prime"]})},
+        "omitted": dict(r.omitted),
+    }
+    diagnostics = r.diagnostics.reset_index(names="equation")
+    tables: dict[str, pd.DataFrame] = {
+        "particulars": _particulars_table(analysis),
+        "coefficients": (coefficient_rows(analysis) if coefficients is None
+                         else coefficients).drop(
+            columns=["campaign", "ship", "condition", "k", "trim_ratio", "model", "system",
+                     "basis", "added_mass"]),
+        "diagnostics": diagnostics,
+        "formulas": _formula_table(analysis),
+    }
+    tables.update(analysis.tables)
+    tables["runs"] = _runs_table(analysis)
+    title = f"{c.name}: ship {c.ship.name}, {c.condition.label or 'condition'}, model {r.model}"
+    return Report(kind="campaign", title=title, meta=meta, tables=tables,
+                  notes=analysis.notes, figures=dict(figures or {}))
+
+
+def batch_report(coefficients: pd.DataFrame, failures: pd.DataFrame,
+                 analyses: Mapping[str, pd.DataFrame] | None = None, *,
+                 title: str = "captive refit") -> Report:
+    """The batch report: all coefficients of all campaigns, failures, across-campaign tables."""
+    meta = {"schema_version": SCHEMA_VERSION, "captive_version": __version__,
+            "n_campaigns": int(coefficients["campaign"].nunique()) if len(coefficients) else 0,
+            "n_failed": int(len(failures))}
+    tables = {"coefficients": coefficients, "failures": failures}
+    tables.update(analyses or {})
+    return Report(kind="batch", title=title, meta=meta, tables=tables)
+
+
+def to_plain(value: Any) -> Any:
+    """JSON-ready value: numpy scalars to Python, NaN and inf to None."""
+    kind = type(value)
+    if kind is str or kind is int or kind is bool or value is None:
+        return value
+    if kind is float:
+        return value if value == value and value not in (math.inf, -math.inf) else None
+    if isinstance(value, Mapping):
+        return {str(k): to_plain(v) for k, v in value.items()}
+    if isinstance(value, Sequence) and not isinstance(value, str):
+        return [to_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value

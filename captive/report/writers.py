@@ -1,0 +1,340 @@
+"""Writers that format a :class:`~captive.report.Report`; they compute nothing.
+
+Every writer returns the file's bytes; :func:`write_report` writes them atomically. Output is
+reproducible byte for byte for the same report (no timestamps; the xlsx zip entries and document
+properties carry a fixed date).
+"""
+
+from __future__ import annotations
+
+import base64
+import csv
+import html
+import io
+import json
+import math
+import re
+import zipfile
+from collections.abc import Callable, Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ..atomic import atomic_write_bytes
+from ..errors import CaptiveError
+from . import Report, to_plain
+
+__all__ = ["FORMATS", "render", "write_report"]
+
+FIXED_DATE = (2000, 1, 1, 0, 0, 0)
+
+
+def _fmt(value: Any) -> str:
+    """A cell as text for the human-readable formats."""
+    if value is None:
+        return ""
+    if isinstance(value, bool | np.bool_):
+        return "yes" if value else "no"
+    if isinstance(value, float | np.floating):
+        v = float(value)
+        return "" if math.isnan(v) else f"{v:.6g}"
+    if isinstance(value, list | tuple):
+        return ", ".join(_fmt(v) for v in value)
+    return str(value)
+
+
+def _flatten(meta: Mapping[str, Any], prefix: str = "") -> Iterable[tuple[str, Any]]:
+    for key, value in meta.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            yield from _flatten(value, f"{name}.")
+        else:
+            yield name, value
+
+
+def _column_values(column: pd.Series) -> list[Any]:
+    values = column.tolist()                       # numpy scalars -> Python scalars
+    if pd.api.types.is_float_dtype(column.dtype):
+        return [None if v != v or v in (math.inf, -math.inf) else v for v in values]
+    if pd.api.types.is_string_dtype(column.dtype) and all(type(v) is str for v in values):
+        return values
+    return [to_plain(v) for v in values]
+
+
+def _records(table: pd.DataFrame) -> list[dict[str, Any]]:
+    names = [str(c) for c in table.columns]
+    columns = [_column_values(table[c]) for c in table.columns]
+    return [dict(zip(names, row, strict=True)) for row in zip(*columns, strict=True)]
+
+
+# --- JSON ---------------------------------------------------------------------------------------
+
+def render_json(report: Report) -> bytes:
+    payload = {"schema": f"captive.{report.kind}-report",
+               "schema_version": report.meta.get("schema_version"),
+               "kind": report.kind, "title": report.title, "meta": to_plain(report.meta),
+               "tables": {name: _records(t) for name, t in report.tables.items()},
+               "notes": list(report.notes)}
+    return (json.dumps(payload, allow_nan=False) + "\n").encode()
+
+
+# --- CSV (tidy, long) ---------------------------------------------------------------------------
+
+def _csv_value(value: Any) -> str:
+    if value is None:
+        return ""
+    if type(value) is float:
+        return "" if value != value else repr(value)
+    if isinstance(value, str):
+        return value
+    value = to_plain(value)
+    if isinstance(value, list):
+        return ";".join(_csv_value(v) for v in value)
+    return _csv_value(value) if isinstance(value, float) else str(value)
+
+
+def render_csv(report: Report) -> bytes:
+    """Long-format tidy CSV: ``section,item,field,value``, one value a row.
+
+    ``meta`` rows carry the metadata (item: the key path); each table's rows carry its cells,
+    the item being the row's ``name`` (prefixed by its ``set`` where the table has one) or its
+    first column. Floats are written with ``repr`` so they parse back exactly.
+    """
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(["section", "item", "field", "value"])
+    for key, value in _flatten(report.meta):
+        writer.writerow(["meta", key, "value", _csv_value(value)])
+    for name, table in report.tables.items():
+        if not len(table.columns):
+            continue
+        fields = [str(c) for c in table.columns]
+        columns = [_column_values(table[c]) for c in table.columns]
+        key = fields.index("name") if "name" in fields else 0
+        prefix = columns[fields.index("set")] if "set" in fields and "name" in fields else None
+        for i, row in enumerate(zip(*columns, strict=True)):
+            item = str(row[key]) if prefix is None else f"{prefix[i]}/{row[key]}"
+            writer.writerows([name, item, f, _csv_value(v)]
+                             for f, v in zip(fields, row, strict=True))
+    for i, note in enumerate(report.notes):
+        writer.writerow(["notes", str(i + 1), "text", note])
+    return buf.getvalue().encode()
+
+
+def render_table_csv(table: pd.DataFrame) -> bytes:
+    """A plain wide CSV of one table (the batch's tidy coefficient table)."""
+    return table.to_csv(index=False, lineterminator="\n", float_format=None).encode()
+
+
+# --- Markdown -----------------------------------------------------------------------------------
+
+def _md_cell(value: Any) -> str:
+    return _fmt(value).replace("|", "\\|").replace("\n", " ")
+
+
+def _md_table(table: pd.DataFrame) -> str:
+    if table.empty:
+        return "_(none)_\n"
+    head = "| " + " | ".join(_md_cell(c) for c in table.columns) + " |"
+    rule = "|" + "|".join("---" for _ in table.columns) + "|"
+    body = ["| " + " | ".join(_md_cell(v) for v in row) + " |"
+            for row in table.itertuples(index=False, name=None)]
+    return "\n".join([head, rule, *body]) + "\n"
+
+
+def render_markdown(report: Report) -> bytes:
+    out = [f"# {_md_cell(report.title)}\n"]
+    out += [f"- **{_md_cell(k)}**: {_md_cell(v)}" for k, v in _flatten(report.meta)]
+    out.append("")
+    for name, table in report.tables.items():
+        out += [f"## {name.replace('_', ' ').capitalize()}\n", _md_table(table)]
+    if report.notes:
+        out += ["## Notes\n"] + [f"- {_md_cell(n)}" for n in report.notes] + [""]
+    return ("\n".join(out).rstrip() + "\n").encode()
+
+
+# --- HTML ---------------------------------------------------------------------------------------
+
+_CSS = ("body{font-family:sans-serif;margin:2em;color:#222}table{border-collapse:collapse;"
+        "margin:0.5em 0 1.5em}td,th{border:1px solid #bbb;padding:2px 8px;text-align:right}"
+        "th{background:#eee}td.t,th.t{text-align:left}dt{font-weight:bold}"
+        "img{max-width:100%}")
+
+
+def _e(value: Any) -> str:
+    return html.escape(_fmt(value), quote=True)
+
+
+def _html_table(table: pd.DataFrame) -> str:
+    if table.empty:
+        return "<p><em>(none)</em></p>"
+    numeric = [pd.api.types.is_numeric_dtype(table[c]) for c in table.columns]
+    head = "".join(f'<th class="{"" if n else "t"}">{_e(c)}</th>'
+                   for c, n in zip(table.columns, numeric, strict=True))
+    rows = []
+    for row in table.itertuples(index=False, name=None):
+        cells = "".join(f'<td class="{"" if n else "t"}">{_e(v)}</td>'
+                        for v, n in zip(row, numeric, strict=True))
+        rows.append(f"<tr>{cells}</tr>")
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
+
+
+def render_html(report: Report) -> bytes:
+    """A self-contained page: figures embedded as PNG data, every text escaped."""
+    parts = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8"/>',
+             f"<title>{_e(report.title)}</title><style>{_CSS}</style></head><body>",
+             f"<h1>{_e(report.title)}</h1><dl>"]
+    parts += [f"<dt>{_e(k)}</dt><dd>{_e(v)}</dd>" for k, v in _flatten(report.meta)]
+    parts.append("</dl>")
+    for caption, png in report.figures.items():
+        data = base64.b64encode(png).decode("ascii")
+        parts.append(f'<figure><img alt="{_e(caption)}" src="data:image/png;base64,{data}"/>'
+                     f"<figcaption>{_e(caption)}</figcaption></figure>")
+    for name, table in report.tables.items():
+        parts += [f"<h2>{_e(name.replace('_', ' ').capitalize())}</h2>", _html_table(table)]
+    if report.notes:
+        parts.append("<h2>Notes</h2><ul>" + "".join(f"<li>{_e(n)}</li>" for n in report.notes)
+                     + "</ul>")
+    parts.append("</body></html>")
+    return ("\n".join(parts) + "\n").encode()
+
+
+# --- LaTeX --------------------------------------------------------------------------------------
+
+_TEX = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
+        "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}",
+        "<": r"\textless{}", ">": r"\textgreater{}"}
+_TEX_RE = re.compile("|".join(re.escape(k) for k in _TEX))
+
+
+def _tex(value: Any) -> str:
+    return _TEX_RE.sub(lambda m: _TEX[m.group()], _fmt(value))
+
+
+def render_latex(report: Report) -> bytes:
+    """LaTeX tables (booktabs), to ``\\input`` into a document."""
+    out = [f"\\section*{{{_tex(report.title)}}}",
+           "\\begin{description}"]
+    out += [f"  \\item[{_tex(k)}] {_tex(v)}" for k, v in _flatten(report.meta)]
+    out.append("\\end{description}")
+    for name, table in report.tables.items():
+        if table.empty:
+            continue
+        align = "".join("r" if pd.api.types.is_numeric_dtype(table[c]) else "l"
+                        for c in table.columns)
+        out += ["\\begin{table}[htbp]\\centering\\small",
+                f"\\caption{{{_tex(name.replace('_', ' ').capitalize())}}}",
+                f"\\begin{{tabular}}{{{align}}}", "\\toprule",
+                " & ".join(_tex(c) for c in table.columns) + " \\\\", "\\midrule"]
+        out += [" & ".join(_tex(v) for v in row) + " \\\\"
+                for row in table.itertuples(index=False, name=None)]
+        out += ["\\bottomrule", "\\end{tabular}", "\\end{table}"]
+    if report.notes:
+        out += ["\\begin{itemize}"] + [f"  \\item {_tex(n)}" for n in report.notes]
+        out.append("\\end{itemize}")
+    return ("\n".join(out) + "\n").encode()
+
+
+# --- xlsx ---------------------------------------------------------------------------------------
+
+def _sheet_name(name: str, used: set[str]) -> str:
+    base = re.sub(r"[\[\]:*?/\\]", "_", name)[:31] or "sheet"
+    candidate, i = base, 1
+    while candidate.lower() in used:
+        i += 1
+        candidate = f"{base[:28]}_{i}"
+    used.add(candidate.lower())
+    return candidate
+
+
+def _excel_value(value: Any) -> Any:
+    value = to_plain(value)
+    if isinstance(value, list):
+        return ", ".join(str(v) for v in value)
+    if isinstance(value, str) and value[:1] in ("=", "+", "-", "@"):
+        return "'" + value          # never let a name become a formula
+    return value
+
+
+def render_xlsx(report: Report) -> bytes:
+    """A workbook, one sheet per table plus ``meta``; reproducible (fixed dates)."""
+    import datetime
+
+    from openpyxl import Workbook
+
+    wb = Workbook()
+    sheet = wb.active
+    used: set[str] = set()
+    sheet.title = _sheet_name("meta", used)
+    sheet.append(["key", "value"])
+    for key, value in _flatten(report.meta):
+        sheet.append([key, _excel_value(value)])
+    for note in report.notes:
+        sheet.append(["note", _excel_value(note)])
+    for name, table in report.tables.items():
+        ws = wb.create_sheet(_sheet_name(name, used))
+        ws.append([str(c) for c in table.columns])
+        for row in table.itertuples(index=False, name=None):
+            ws.append([_excel_value(v) for v in row])
+    fixed = datetime.datetime(*FIXED_DATE)
+    wb.properties.created = fixed
+    wb.properties.modified = fixed
+    wb.properties.creator = "captive"
+    raw = io.BytesIO()
+    wb.save(raw)
+    return _normalise_zip(raw.getvalue(), fixed)
+
+
+def _normalise_zip(data: bytes, fixed: Any) -> bytes:
+    """Rewrite a zip with fixed entry dates and fixed document timestamps."""
+    stamp = fixed.strftime("%Y-%m-%dT%H:%M:%SZ")
+    src = zipfile.ZipFile(io.BytesIO(data))
+    out = io.BytesIO()
+    with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as dst:
+        for info in src.infolist():
+            content = src.read(info.filename)
+            if info.filename == "docProps/core.xml":
+                content = re.sub(rb"(<dcterms:(created|modified)[^>]*>)[^<]*(</dcterms:)",
+                                 rb"\g<1>" + stamp.encode() + rb"\g<3>", content)
+            entry = zipfile.ZipInfo(info.filename, date_time=FIXED_DATE)
+            entry.compress_type = zipfile.ZIP_DEFLATED
+            entry.external_attr = 0o600 << 16
+            dst.writestr(entry, content)
+    return out.getvalue()
+
+
+FORMATS: dict[str, tuple[str, Callable[[Report], bytes]]] = {
+    "csv": (".csv", render_csv),
+    "json": (".json", render_json),
+    "md": (".md", render_markdown),
+    "html": (".html", render_html),
+    "tex": (".tex", render_latex),
+    "xlsx": (".xlsx", render_xlsx),
+}
+
+
+def render(report: Report, fmt: str) -> bytes:
+    try:
+        return FORMATS[fmt][1](report)
+    except KeyError:
+        raise CaptiveError(f"unknown report format {fmt!r}; use {', '.join(FORMATS)}") from None
+
+
+def write_report(report: Report, directory: str | Path, stem: str,
+                 formats: Iterable[str] = ("json", "csv"), *, fsync: bool = False,
+                 tmp_dir: str | Path | None = None) -> list[Path]:
+    """Write the report in each format as ``directory/stem.<ext>``, each file atomically.
+
+    Each file is renamed into place complete, so a killed process leaves the old file or the
+    new one; ``fsync=True`` also survives a power cut, at a few milliseconds a file.
+    """
+    paths = []
+    for fmt in formats:
+        ext = FORMATS[fmt][0] if fmt in FORMATS else None
+        if ext is None:
+            raise CaptiveError(f"unknown report format {fmt!r}; use {', '.join(FORMATS)}")
+        paths.append(atomic_write_bytes(Path(directory) / f"{stem}{ext}", render(report, fmt),
+                                        fsync=fsync, tmp_dir=tmp_dir))
+    return paths

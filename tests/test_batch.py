@@ -1,0 +1,151 @@
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+import openpyxl
+import pandas as pd
+import pytest
+import synth
+
+from captive.batch import refit
+from captive.cli import main
+
+
+def _tree(root, n_good=3, corrupt=True):
+    for i in range(n_good):
+        synth.write(root / "ships" / f"good{i}", synth.runs(noise=0.003, seed=i),
+                    synth.toml_text(name=f"good{i}"))
+    if corrupt:
+        bad = synth.write(root / "ships" / "bad", synth.runs(), synth.toml_text(name="bad"))
+        text = (bad / "runs.csv").read_text().splitlines()
+        text[4] = text[4].replace("OTT", "O_T_T")
+        (bad / "runs.csv").write_text("\n".join(text) + "\n")
+    return root
+
+
+def _parses(path):
+    if path.suffix == ".json":
+        json.loads(path.read_text())
+    elif path.suffix == ".csv":
+        list(csv.reader(path.open()))
+    elif path.suffix == ".xlsx":
+        openpyxl.load_workbook(path)
+    else:
+        path.read_text()
+
+
+def test_refit_with_one_corrupt_campaign_exits_1_and_keeps_the_good(tmp_path, capsys):
+    root = _tree(tmp_path / "archive")
+    out = tmp_path / "reports"
+    code = main(["refit", str(root), "--out", str(out), "--format", "csv,json,md,html,tex,xlsx"])
+    _, err = capsys.readouterr()
+    assert code == 1
+    assert "failed: ships/bad:" in err and "row 4 (line 5)" in err and "Traceback" not in err
+    for i in range(3):
+        folder = out / "campaigns" / "ships" / f"good{i}"
+        for ext in ("csv", "json", "md", "html", "tex", "xlsx"):
+            _parses(folder / f"good{i}.{ext}")
+    assert not (out / "campaigns" / "ships" / "bad").exists()
+    failures = pd.read_csv(out / "failures.csv")
+    assert list(failures["path"]) == ["ships/bad"]
+    assert "test is 'O_T_T'" in failures["error"][0]
+    coefs = pd.read_csv(out / "coefficients.csv")
+    assert sorted(coefs["campaign"].unique()) == ["good0", "good1", "good2"]
+    assert len(coefs) == 3 * 10 and {"value", "stderr", "ci_low", "ci_high", "system",
+                                     "formula_inoue1981"} <= set(coefs.columns)
+    batch = json.loads((out / "batch.json").read_text())
+    assert batch["meta"]["n_failed"] == 1 and len(batch["tables"]["coefficients"]) == 30
+    assert not (out / ".captive-tmp").exists()
+
+
+def test_rerun_skips_unchanged_campaigns_unless_forced(tmp_path):
+    root = _tree(tmp_path / "a", corrupt=False)
+    out = tmp_path / "r"
+    first = refit(root, out)
+    assert (first.n_ok, first.n_skipped, first.exit_code) == (3, 0, 0)
+    stamp = (out / "campaigns/ships/good1/good1.json").stat().st_mtime_ns
+    second = refit(root, out)
+    assert (second.n_ok, second.n_skipped) == (0, 3)
+    assert (out / "campaigns/ships/good1/good1.json").stat().st_mtime_ns == stamp
+    pd.testing.assert_frame_equal(first.coefficients, second.coefficients)
+    table = synth.runs(noise=0.003, seed=99)
+    table.to_csv(root / "ships/good1/runs.csv", index=False)          # new content
+    third = refit(root, out)
+    assert [o.relative for o in third.outcomes if o.status == "ok"] == ["ships/good1"]
+    assert refit(root, out, force=True).n_ok == 3
+    assert refit(root, out, formats=("json", "md")).n_ok == 3        # other options: refit
+
+
+@pytest.mark.parametrize("make", [lambda: ThreadPoolExecutor(2),
+                                  lambda: ProcessPoolExecutor(2)])
+def test_executor_is_pluggable(tmp_path, make):
+    root = _tree(tmp_path / "a")
+    serial = refit(root, tmp_path / "serial")
+    with make() as pool:
+        parallel = refit(root, tmp_path / "parallel", executor=pool)
+    assert [o.status for o in parallel.outcomes] == [o.status for o in serial.outcomes]
+    pd.testing.assert_frame_equal(parallel.coefficients, serial.coefficients)
+    a = (tmp_path / "serial/campaigns/ships/good0/good0.json").read_bytes()
+    b = (tmp_path / "parallel/campaigns/ships/good0/good0.json").read_bytes()
+    assert a == b
+
+
+def test_progress_callback_and_jobs(tmp_path):
+    root = _tree(tmp_path / "a")
+    seen = []
+    summary = refit(root, tmp_path / "o", jobs=2, progress=lambda o, d, t: seen.append((d, t)))
+    assert seen[-1] == (4, 4) and summary.n_failed == 1
+
+
+def test_usage_errors_exit_2(tmp_path, capsys):
+    assert main(["refit", str(tmp_path / "none"), "--out", str(tmp_path / "o")]) == 2
+    assert "no such directory" in capsys.readouterr().err
+    root = _tree(tmp_path / "a", corrupt=False)
+    assert main(["refit", str(root), "--out", str(tmp_path / "o"), "--format", "pdf"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown report format pdf" in err and len(err.strip().splitlines()) == 1
+    assert main(["refit", str(root)]) == 2                          # --out is required
+
+
+def test_output_inside_the_root_is_not_taken_for_campaigns(tmp_path):
+    root = _tree(tmp_path / "a", corrupt=False)
+    refit(root, root / "reports")
+    again = refit(root, root / "reports")
+    assert len(again.outcomes) == 3
+
+
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_interrupted_refit_leaves_no_partial_files_and_a_rerun_completes(tmp_path, sig):
+    root = tmp_path / "a"
+    for i in range(60):
+        synth.write(root / f"c{i:03d}", synth.runs(seed=i), synth.toml_text(name=f"c{i:03d}"))
+    out = tmp_path / "o"
+    cmd = [sys.executable, "-m", "captive.cli", "refit", str(root), "--out", str(out),
+           "--format", "json,csv,md,tex,xlsx"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while time.time() < deadline:                 # wait until it is part-way through
+        done = list((out / "campaigns").glob("*/*.xlsx")) if out.exists() else []
+        if len(done) >= 5:
+            break
+        time.sleep(0.02)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode != 0
+    assert "Traceback" not in err
+    written = [p for p in out.rglob("*") if p.is_file()
+               and not any(part.startswith(".") for part in p.relative_to(out).parts)]
+    assert 0 < len(written) < 60 * 5 + 5, "the refit was not interrupted part-way"
+    for path in written:                           # every visible file is whole
+        _parses(path)
+    assert not [p for p in out.rglob("*.tmp") if ".captive-tmp" not in p.parts]
+    rerun = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    assert rerun.returncode == 0, rerun.stderr
+    assert len(list((out / "campaigns").glob("*/c*.json"))) == 60
+    assert not (out / ".captive-tmp").exists()
+    assert os.path.getsize(out / "coefficients.csv") > 0
