@@ -658,8 +658,9 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
                  if any(form.term(n).equation == eq for n in chosen + list(fixed))]
     rows_all = np.ones(len(runs), dtype=bool)
     coef_rows, diags, covs, problems_out, down = [], {}, {}, {}, {}
-    resid_frame = pd.DataFrame({"test": runs["test"].to_numpy(), "beta": beta,
-                                "r_prime": r_prime}, index=runs.index.astype(str))
+    resid_cols: dict[str, np.ndarray] = {"test": runs["test"].to_numpy(), "beta": beta,
+                                         "r_prime": r_prime}
+    run_ids = runs.index.astype(str)
     notes: list[str] = []
     for eq in equations:
         est = [form.term(n) for n in chosen if form.term(n).equation == eq]
@@ -693,9 +694,9 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
                                   weights=solved.weights, stages=tuple(stages))
         loo = loo_residuals(problem) if p else resid.copy()
         problems_out[eq] = problem
-        resid_frame[f"{eq}_resid"] = resid
-        resid_frame[f"{eq}_loo"] = loo
-        resid_frame[f"{eq}_weight"] = solved.weights
+        resid_cols[f"{eq}_resid"] = resid
+        resid_cols[f"{eq}_loo"] = loo
+        resid_cols[f"{eq}_weight"] = solved.weights
 
         q = stats.norm.ppf(1 - alpha / 2) if method == "rlm" else stats.t.ppf(
             1 - alpha / 2, solved.df)
@@ -748,7 +749,7 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
         if method == "rlm":
             low = solved.weights < _FULL_WEIGHT
             order = np.argsort(solved.weights[low], kind="stable")
-            ids = resid_frame.index[low][order]
+            ids = run_ids[low][order]
             down[eq] = {str(k): float(v) for k, v in zip(ids, solved.weights[low][order],
                                                          strict=True)}
     if not coef_rows:
@@ -775,5 +776,6 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
                      diagnostics=diagnostics, conventions=conventions, omitted=omitted,
                      n_runs=campaign.n_runs, method=method, alpha=alpha, covariance=covs,
                      staged=bool(staged), robust_norm=robust_norm if method == "rlm" else None,
-                     downweighted=down, residuals=resid_frame, notes=tuple(notes),
+                     downweighted=down, residuals=pd.DataFrame(resid_cols, index=run_ids),
+                     notes=tuple(notes),
                      model_form=form, problems=problems_out)
