@@ -1,0 +1,730 @@
+"""Measured against formula: coefficients, force curves, load conditions and trim.
+
+For one campaign (:func:`compare`):
+
+- **coefficients**, only where a formula set's model form and conventions (system, basis,
+  added-mass convention) are those of a fit: fitted value, its confidence interval, the formula
+  value, their difference and ratio, and whether the formula lies inside the interval;
+- **force curves** for every formula set (the paper's Figs 3.7-3.14): Y'(beta) and N'(beta) at
+  each tested r', fitted and formula-predicted, and their RMS difference over the tested
+  (beta, r') domain relative to the measured range. Coefficients of different model forms share
+  the non-linearity differently; the curves can be compared whatever the form.
+
+Across campaigns (tidy tables, one row a campaign and derivative, that plots and reports use):
+
+- :func:`linear_derivative_table` and :func:`k_regression`: each linear derivative against
+  k = 2 d_m / L over the load conditions of each ship and over all ships (Figs 2.2-2.5);
+- :func:`nonlinear_derivative_table` and :func:`hull_form_regression`: non-linear derivatives
+  against d(1 - C_B)/B, C_B B/L and d C_B/B with the Kijima (1990) regressions (Figs 3.1-3.6);
+- :func:`trim_ratio_table`: trimmed-to-even-keel ratios against tau/d_m with the eq (4-22)
+  lines (Figs 4.1-4.4, 4.20-4.23).
+
+Formula predictions are built with the model forms of :mod:`captive.models`
+(:func:`captive.formulas.model_forces`), never by writing a polynomial again.
+
+References
+----------
+.. [1] S. Inoue, M. Hirano, K. Kijima, "Hydrodynamic derivatives on ship manoeuvring",
+   Int. Shipbuilding Progress 28(321), 1981.
+.. [2] K. Kijima, T. Katsuno, Y. Nakiri, Y. Furukawa, "On the manoeuvring performance of a ship
+   with the parameter of loading condition", J. Soc. Naval Arch. Japan 168, 1990.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+from .campaign import Campaign, load_campaign
+from .errors import CampaignError, CaptiveError
+from .fit import FitResult, fit
+from .formulas import (
+    LINEAR_NAMES,
+    REGISTRY,
+    Estimate,
+    estimate_all,
+    inoue1981,
+    kijima1990,
+    model_forces,
+)
+from .models import get_model
+
+__all__ = ["Comparison", "KIJIMA_REGRESSIONS", "coefficient_table", "compare",
+           "fit_forms", "force_curve_rms", "force_curves", "hull_form_regression",
+           "k_regression", "linear_derivative_table", "load_campaigns",
+           "nonlinear_derivative_table", "records", "curve_domain", "trim_ratio_table"]
+
+N_BETA = 41                 # points of a force curve between the extreme tested drift angles
+_R_DECIMALS = 6             # r' values equal to 6 decimals are one tested yaw rate
+_DRAFT_MATCH = 0.05         # an even-keel partner's mean draft within 5 % of the trimmed one's
+
+#: Hull-form parameters of the regressions (DOMAIN.md section 5), by column name.
+PARAMETERS = {"d(1-C_B)/B": "e", "C_B B/L": "x", "d C_B/B": "c"}
+
+#: Kijima et al. (1990) even-keel regressions of the non-linear derivatives of model form
+#: ``kijima1990``: ``name: (parameter column, polynomial coefficients, highest power first)``.
+KIJIMA_REGRESSIONS: dict[str, tuple[str, tuple[float, ...]]] = {
+    "Ybb": ("d(1-C_B)/B", (2.5, 0.5)),
+    "Yrr": ("d C_B/B", (0.343, -0.07)),
+    "Ybbr": ("d C_B/B", (1.5, -0.65)),
+    "Ybrr": ("d(1-C_B)/B", (5.95, 0.0)),
+    "Nbb": ("d(1-C_B)/B", (-0.96, 0.066)),
+    "Nrr": ("C_B B/L", (0.5, -0.09)),
+    "Nbbr": ("C_B B/L", (-57.5, 18.4, -1.6)),
+    "Nbrr": ("d C_B/B", (-0.5, 0.05)),
+}
+
+#: The paper's findings on the linear derivatives against k (section 2.2): the slope of Y'_b
+#: over the load conditions of one ship is about pi/2 (Fig. 2.2); the others lie on one line
+#: for all ships (Figs 2.3-2.5), that of eq (3-1) (for N'_r the tangent of 0.54 k - k^2).
+PAPER_K_SLOPES = {"Yb": math.pi / 2, "Yr": math.pi / 4, "Nb": 1.0}
+
+
+# --- fits of the model forms the formula sets use ----------------------------------------------
+
+def fit_forms(campaign: Campaign, models: Iterable[str] | None = None, *,
+              alpha: float = 0.05) -> tuple[dict[str, FitResult], dict[str, str]]:
+    """Fit each model form (by default every form a registered formula set uses).
+
+    Returns
+    -------
+    fits : dict
+        ``{model: FitResult}`` of the forms that could be fitted.
+    failures : dict
+        ``{model: reason}`` for those that could not (e.g. a term the runs cannot determine).
+    """
+    names = list(dict.fromkeys(models if models is not None
+                               else ["inoue1981"] + [fs.model for fs in REGISTRY.values()]))
+    fits: dict[str, FitResult] = {}
+    failures: dict[str, str] = {}
+    for name in names:
+        try:
+            fits[name] = fit(campaign, name, alpha=alpha)
+        except CaptiveError as exc:
+            failures[name] = str(exc)
+    return fits, failures
+
+
+def _estimates(campaign: Campaign, estimates: Mapping[str, Estimate] | None
+               ) -> Mapping[str, Estimate]:
+    return estimates if estimates is not None else estimate_all(campaign)
+
+
+# --- coefficients -------------------------------------------------------------------------------
+
+def coefficient_table(campaign: Campaign, fits: Mapping[str, FitResult],
+                      estimates: Mapping[str, Estimate] | None = None) -> pd.DataFrame:
+    """Fitted against formula coefficients, where model form and conventions match.
+
+    Parameters
+    ----------
+    campaign : Campaign
+    fits : mapping
+        ``{model: FitResult}`` (see :func:`fit_forms`).
+    estimates : mapping, optional
+        Formula estimates for the campaign (default: every registered set).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row a (set, coefficient): ``campaign, set, model, name, equation, fitted, stderr,
+        ci_low, ci_high, formula, difference`` (formula - fitted), ``ratio`` (formula /
+        fitted), ``inside_ci`` and the shared ``system, basis, added_mass``. Coefficients the
+        fit left out (e.g. r' terms of an OTT-only campaign) or the set does not give are not
+        listed.
+    """
+    rows = []
+    for set_name, est in _estimates(campaign, estimates).items():
+        fs = REGISTRY[set_name]
+        result = fits.get(fs.model)
+        if result is None:
+            continue
+        conv = result.conventions
+        if (conv.system, conv.basis, conv.added_mass) != (fs.system, fs.basis, fs.added_mass):
+            continue
+        coefs = result.coefficients
+        for name, value in est.values.items():
+            if name not in coefs.index:
+                continue
+            row = coefs.loc[name]
+            fitted = float(row["value"])
+            rows.append({
+                "campaign": campaign.name, "set": set_name, "model": fs.model, "name": name,
+                "equation": str(row["equation"]), "fitted": fitted,
+                "stderr": float(row["stderr"]), "ci_low": float(row["ci_low"]),
+                "ci_high": float(row["ci_high"]), "formula": float(value),
+                "difference": float(value) - fitted,
+                "ratio": float(value) / fitted if fitted != 0 else math.nan,
+                "inside_ci": bool(row["ci_low"] <= value <= row["ci_high"]),
+                "system": fs.system, "basis": fs.basis, "added_mass": fs.added_mass})
+    columns = ["campaign", "set", "model", "name", "equation", "fitted", "stderr", "ci_low",
+               "ci_high", "formula", "difference", "ratio", "inside_ci", "system", "basis",
+               "added_mass"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+# --- force curves -------------------------------------------------------------------------------
+
+def curve_domain(campaign: Campaign, n_beta: int = N_BETA) -> pd.DataFrame:
+    """The tested (beta, r') domain as curves: each tested r', beta over its tested extremes.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``r_prime, beta`` [rad], ``beta_deg`` [deg]; ``n_beta`` points per tested r' (one point
+        when only one drift angle was run at that r').
+    """
+    runs = campaign.runs
+    r = np.round(runs["r_prime"].to_numpy(), _R_DECIMALS)
+    b = runs["beta"].to_numpy()
+    parts = []
+    for level in np.unique(r):
+        at = b[r == level]
+        grid = np.linspace(at.min(), at.max(), n_beta if at.max() > at.min() else 1)
+        parts.append(pd.DataFrame({"r_prime": float(level), "beta": grid}))
+    out = pd.concat(parts, ignore_index=True)
+    out["beta_deg"] = np.rad2deg(out["beta"].to_numpy())
+    return out
+
+
+def force_curves(campaign: Campaign, reference: FitResult,
+                 estimates: Mapping[str, Estimate] | None = None, *,
+                 n_beta: int = N_BETA) -> pd.DataFrame:
+    """Fitted and formula-predicted Y', N' over the tested domain (Figs 3.7-3.14).
+
+    Parameters
+    ----------
+    campaign : Campaign
+    reference : FitResult
+        The fit that stands for the measurements (its model form need not be a set's).
+    estimates : mapping, optional
+        Formula estimates (default: every registered set).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Tidy: ``campaign, set, model, r_prime, beta, beta_deg, equation, fitted, formula``
+        (L*d system). A set's coefficients are evaluated with its own model form; terms the set
+        does not give count as zero (the ``inoue1981`` set is linear only: the paper's
+        non-linear charts are lost).
+    """
+    domain = curve_domain(campaign, n_beta)
+    b, r = domain["beta"].to_numpy(), domain["r_prime"].to_numpy()
+    fitted = reference.predict(b, r)
+    parts = []
+    for set_name, est in _estimates(campaign, estimates).items():
+        model = REGISTRY[set_name].model
+        pred = model_forces(model, est.values, b, r)
+        for eq in ("Y", "N"):
+            col = f"{eq}_prime"
+            if col not in fitted.columns:
+                continue
+            parts.append(pd.DataFrame({
+                "campaign": campaign.name, "set": set_name, "model": model,
+                "r_prime": r, "beta": b, "beta_deg": domain["beta_deg"].to_numpy(),
+                "equation": eq, "fitted": fitted[col].to_numpy(),
+                "formula": pred[col]}))
+    columns = ["campaign", "set", "model", "r_prime", "beta", "beta_deg", "equation", "fitted",
+               "formula"]
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=columns)
+
+
+def force_curve_rms(campaign: Campaign, reference: FitResult,
+                    estimates: Mapping[str, Estimate] | None = None, *,
+                    n_beta: int = N_BETA) -> pd.DataFrame:
+    """RMS difference of formula-predicted and fitted Y', N' over the tested domain.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row a (set, equation): ``campaign, set, model, equation, reference`` (the fitted
+        model form), ``rms`` (over the curves of :func:`curve_domain`), ``rms_runs`` (formula
+        against the measured runs themselves), ``measured_range`` (max - min of the measured
+        Y' or N'), ``relative = rms / measured_range``, ``relative_runs``, ``n_curve_points``,
+        ``n_runs`` and ``terms_given`` (how many of the model form's terms in that equation the
+        set gives).
+    """
+    estimates = _estimates(campaign, estimates)
+    curves = force_curves(campaign, reference, estimates, n_beta=n_beta)
+    runs = campaign.runs
+    b, r = runs["beta"].to_numpy(), runs["r_prime"].to_numpy()
+    rows = []
+    for set_name, est in estimates.items():
+        model = REGISTRY[set_name].model
+        at_runs = model_forces(model, est.values, b, r)
+        form = get_model(model)
+        for eq in ("Y", "N"):
+            c = curves[(curves["set"] == set_name) & (curves["equation"] == eq)]
+            if c.empty:
+                continue
+            measured = runs[f"{eq}_prime"].to_numpy()
+            span = float(measured.max() - measured.min())
+            rms = float(np.sqrt(np.mean((c["formula"] - c["fitted"]) ** 2)))
+            rms_runs = float(np.sqrt(np.mean((at_runs[f"{eq}_prime"] - measured) ** 2)))
+            terms = form.equation_terms(eq)
+            rows.append({
+                "campaign": campaign.name, "set": set_name, "model": model, "equation": eq,
+                "reference": reference.model, "rms": rms, "rms_runs": rms_runs,
+                "measured_range": span,
+                "relative": rms / span if span > 0 else math.nan,
+                "relative_runs": rms_runs / span if span > 0 else math.nan,
+                "n_curve_points": len(c), "n_runs": len(measured),
+                "terms_given": f"{sum(t.name in est.values for t in terms)}/{len(terms)}"})
+    columns = ["campaign", "set", "model", "equation", "reference", "rms", "rms_runs",
+               "measured_range", "relative", "relative_runs", "n_curve_points", "n_runs",
+               "terms_given"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+# --- one campaign, all of it --------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Comparison:
+    """A campaign's measured derivatives and force curves against every formula set.
+
+    Attributes
+    ----------
+    campaign : str
+    reference : str
+        Model form of the fit whose curves stand for the measurements.
+    coefficients : pandas.DataFrame
+        :func:`coefficient_table`.
+    curves : pandas.DataFrame
+        :func:`force_curves`.
+    rms : pandas.DataFrame
+        :func:`force_curve_rms`.
+    stability : pandas.DataFrame
+        :func:`captive.stability.course_stability`.
+    estimates : dict of Estimate
+    fits : dict of FitResult
+    notes : tuple of str
+        Formula notes (extrapolation, missing mass) and forms that could not be fitted.
+    """
+
+    campaign: str
+    reference: str
+    coefficients: pd.DataFrame
+    curves: pd.DataFrame = field(repr=False)
+    rms: pd.DataFrame
+    stability: pd.DataFrame
+    estimates: dict[str, Estimate] = field(repr=False)
+    fits: dict[str, FitResult] = field(repr=False)
+    notes: tuple[str, ...] = ()
+
+    def to_dict(self, curves: bool = False) -> dict[str, Any]:
+        """Plain values (``json.dumps`` works on it); the curves only when asked for."""
+        out = {"campaign": self.campaign, "reference": self.reference,
+               "coefficients": records(self.coefficients), "rms": records(self.rms),
+               "stability": records(self.stability),
+               "formulas": {n: e.values for n, e in self.estimates.items()},
+               "notes": list(self.notes)}
+        if curves:
+            out["curves"] = records(self.curves)
+        return out
+
+    def summary(self) -> str:
+        """Plain-text tables: coefficients, force-curve RMS, course stability, notes."""
+        lines = [f"campaign {self.campaign}: measured against formula (reference fit: "
+                 f"{self.reference}; L*d system, measured (fluid-force) derivatives)", "",
+                 "coefficients (same model form and conventions only)",
+                 f"{'set':<14}{'term':<7}{'fitted':>10}{'CI low':>10}{'CI high':>10}"
+                 f"{'formula':>10}{'diff':>10}{'ratio':>8}  in CI"]
+        for _, row in self.coefficients.iterrows():
+            lines.append(f"{row['set']:<14}{row['name']:<7}{row['fitted']:>10.5f}"
+                         f"{row['ci_low']:>10.5f}{row['ci_high']:>10.5f}{row['formula']:>10.5f}"
+                         f"{row['difference']:>10.5f}{row['ratio']:>8.3f}  "
+                         f"{'yes' if row['inside_ci'] else 'no'}")
+        lines += ["", "force curves over the tested (beta, r') domain: RMS(formula - fitted) "
+                  "and against the runs, relative to the measured range",
+                  f"{'set':<14}{'eq':<4}{'rms':>10}{'relative':>10}{'rms runs':>10}"
+                  f"{'relative':>10}  terms"]
+        for _, row in self.rms.iterrows():
+            lines.append(f"{row['set']:<14}{row['equation']:<4}{row['rms']:>10.5f}"
+                         f"{row['relative']:>10.3f}{row['rms_runs']:>10.5f}"
+                         f"{row['relative_runs']:>10.3f}  {row['terms_given']}")
+        lines += ["", "course stability C = Y'b (N'r + m' x'G) + N'b (Y'r - m') "
+                  "(paper's signs; C > 0 stable)",
+                  f"{'source':<24}{'C':>10}{'l_b':>8}{'l_r':>8}  verdict"]
+        for _, row in self.stability.iterrows():
+            lines.append(f"{row['source']:<24}{row['C']:>10.5f}{row['l_b']:>8.4f}"
+                         f"{row['l_r']:>8.4f}  {row['verdict']}")
+        lines += [f"note: {n}" for n in self.notes]
+        return "\n".join(lines)
+
+
+def compare(campaign: Campaign, *, reference: str = "inoue1981", alpha: float = 0.05,
+            fits: Mapping[str, FitResult] | None = None,
+            n_beta: int = N_BETA) -> Comparison:
+    """Compare a campaign's fitted derivatives and force curves with every formula set.
+
+    Parameters
+    ----------
+    campaign : Campaign
+    reference : str
+        Model form whose fit stands for the measured curves (default ``inoue1981``, the
+        paper's); if it cannot be fitted the first form that can is used.
+    alpha : float
+        1 - confidence level of the intervals.
+    fits : mapping, optional
+        Fits already made, ``{model: FitResult}``; the forms missing are fitted here.
+
+    Raises
+    ------
+    CaptiveError
+        When no model form at all can be fitted to the campaign.
+    """
+    from .stability import course_stability
+
+    given = dict(fits or {})
+    wanted = [reference] + [fs.model for fs in REGISTRY.values()]
+    more, failures = fit_forms(campaign, [m for m in dict.fromkeys(wanted) if m not in given],
+                               alpha=alpha)
+    all_fits = {**given, **more}
+    if not all_fits:
+        raise CaptiveError(f"{campaign.name}: no model form could be fitted: "
+                           + "; ".join(f"{m}: {why}" for m, why in failures.items()))
+    ref = all_fits.get(reference) or next(iter(all_fits.values()))
+    estimates = estimate_all(campaign)
+    notes = [f"formula set {e.formula_set}: {n}" for e in estimates.values() for n in e.notes]
+    notes += [f"model {m} not fitted: {why}" for m, why in failures.items()]
+    if ref.model != reference:
+        notes.append(f"reference fit {reference} failed; curves compared with {ref.model}")
+    return Comparison(
+        campaign=campaign.name, reference=ref.model,
+        coefficients=coefficient_table(campaign, all_fits, estimates),
+        curves=force_curves(campaign, ref, estimates, n_beta=n_beta),
+        rms=force_curve_rms(campaign, ref, estimates, n_beta=n_beta),
+        stability=course_stability(campaign, all_fits, estimates),
+        estimates=dict(estimates), fits=all_fits, notes=tuple(notes))
+
+
+# --- many campaigns -----------------------------------------------------------------------------
+
+def load_campaigns(paths: str | Path | Sequence[str | Path]) -> list[Campaign]:
+    """Campaigns from a list of campaign directories and/or folders holding them.
+
+    A path with a ``campaign.toml`` is one campaign; any other directory is searched (at any
+    depth) for directories holding ``campaign.toml``, in sorted order.
+
+    Raises
+    ------
+    CampaignError
+        For a path that does not exist, a folder without campaigns, or an invalid campaign.
+    """
+    if isinstance(paths, str | Path):
+        paths = [paths]
+    out: list[Campaign] = []
+    for p in map(Path, paths):
+        if (p / "campaign.toml").is_file() or p.name == "campaign.toml":
+            out.append(load_campaign(p))
+            continue
+        if not p.is_dir():
+            raise CampaignError(f"{p}: no such campaign directory or folder")
+        found = sorted(t.parent for t in p.rglob("campaign.toml"))
+        if not found:
+            raise CampaignError(f"{p}: no campaign (no campaign.toml) in this folder")
+        out.extend(load_campaign(f) for f in found)
+    return out
+
+
+def _fits_for(campaigns: Sequence[Campaign], model: str, alpha: float,
+              fits: Mapping[str, FitResult] | None) -> list[tuple[Campaign, FitResult | None]]:
+    pairs = []
+    for c in campaigns:
+        result = (fits or {}).get(c.name)
+        if result is None or result.model != model:
+            try:
+                result = fit(c, model, alpha=alpha)
+            except CaptiveError:
+                result = None
+        pairs.append((c, result))
+    return pairs
+
+
+def _hull(c: Campaign) -> dict[str, float]:
+    p = kijima1990.hull_form_parameters(c.ship.L, c.ship.B, c.condition.d_m, c.condition.C_B)
+    return {"d(1-C_B)/B": p["e"], "C_B B/L": p["x"], "d C_B/B": p["c"]}
+
+
+def linear_derivative_table(campaigns: Sequence[Campaign], *, model: str = "inoue1981",
+                            alpha: float = 0.05,
+                            fits: Mapping[str, FitResult] | None = None) -> pd.DataFrame:
+    """The linear derivatives of every campaign, in the paper's convention, against k.
+
+    Parameters
+    ----------
+    campaigns : sequence of Campaign
+    model : str
+        Model form fitted to get them (``inoue1981`` or ``linear``: Y'_b, Y'_r, N'_b, N'_r with
+        the paper's positive N'_r).
+    fits : mapping, optional
+        ``{campaign name: FitResult}`` of that form, to reuse.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Tidy, one row a (campaign, derivative): ``campaign, ship, condition, k, trim_ratio,
+        name, value, stderr, ci_low, ci_high, formula`` (eq (3-1) with the (4-22) factors).
+        Campaigns the model cannot be fitted to, or derivatives it left out, are not listed.
+    """
+    form = get_model(model)
+    missing = [n for n in LINEAR_NAMES if n not in form.names]
+    if missing:
+        raise CaptiveError(f"model {model!r} has no {', '.join(missing)}: use a form with the "
+                           "paper's linear derivatives (inoue1981 or linear)")
+    rows = []
+    for c, result in _fits_for(campaigns, model, alpha, fits):
+        if result is None:
+            continue
+        formula = inoue1981.linear_derivatives(c.ship.L, c.ship.B, c.condition.d_m,
+                                               c.condition.C_B, c.condition.trim)
+        for name in LINEAR_NAMES:
+            if name not in result.coefficients.index:
+                continue
+            row = result.coefficients.loc[name]
+            rows.append({"campaign": c.name, "ship": c.ship.name, "condition": c.condition.label,
+                         "k": c.k, "trim_ratio": c.trim_ratio, "name": name,
+                         "value": float(row["value"]), "stderr": float(row["stderr"]),
+                         "ci_low": float(row["ci_low"]), "ci_high": float(row["ci_high"]),
+                         "formula": formula[name]})
+    columns = ["campaign", "ship", "condition", "k", "trim_ratio", "name", "value", "stderr",
+               "ci_low", "ci_high", "formula"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+def _line(x: np.ndarray, y: np.ndarray, alpha: float, degree: int = 1) -> dict[str, float]:
+    """Least-squares line y = slope x + intercept, with Student-t intervals."""
+    n = len(x)
+    out = {"n": n, "slope": math.nan, "slope_stderr": math.nan, "slope_ci_low": math.nan,
+           "slope_ci_high": math.nan, "intercept": math.nan, "intercept_stderr": math.nan,
+           "intercept_ci_low": math.nan, "intercept_ci_high": math.nan, "rmse": math.nan}
+    if n < 2 or np.ptp(x) == 0:
+        return out
+    X = np.column_stack([x, np.ones(n)])
+    coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+    resid = y - X @ coef
+    out.update(slope=float(coef[0]), intercept=float(coef[1]),
+               rmse=float(np.sqrt(np.mean(resid**2))))
+    dof = n - 2
+    if dof > 0:
+        s2 = float(resid @ resid) / dof
+        cov = s2 * np.linalg.inv(X.T @ X)
+        q = float(stats.t.ppf(1 - alpha / 2, dof))
+        for j, key in ((0, "slope"), (1, "intercept")):
+            se = math.sqrt(cov[j, j])
+            out[f"{key}_stderr"] = se
+            out[f"{key}_ci_low"] = float(coef[j]) - q * se
+            out[f"{key}_ci_high"] = float(coef[j]) + q * se
+    return out
+
+
+def k_regression(table: pd.DataFrame, *, alpha: float = 0.05,
+                 even_keel_only: bool = True) -> pd.DataFrame:
+    """Lines of each linear derivative against k, per ship and over all ships (Figs 2.2-2.5).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        :func:`linear_derivative_table` (columns ``ship, k, trim_ratio, name, value``).
+    even_keel_only : bool
+        Use only even-keel campaigns (tau = 0), as the paper's chapter 2 does.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row a (derivative, group): ``name, group`` (a ship's name, or ``"all"``), ``n,
+        slope, slope_stderr, slope_ci_low, slope_ci_high, intercept, intercept_stderr,
+        intercept_ci_low, intercept_ci_high, rmse, paper_slope`` (pi/2 for Y'_b per ship, the
+        slope of eq (3-1) for Y'_r and N'_b over all ships; NaN otherwise) and
+        ``paper_inside_ci``. A ship with one condition has no line (n = 1, NaN); with two, a
+        line without an interval.
+    """
+    rows = []
+    data = table[table["trim_ratio"] == 0] if even_keel_only else table
+    for name in LINEAR_NAMES:
+        sub = data[data["name"] == name]
+        if sub.empty:
+            continue
+        groups = [(str(s), g) for s, g in sub.groupby("ship", sort=True)] + [("all", sub)]
+        for group, g in groups:
+            line = _line(g["k"].to_numpy(float), g["value"].to_numpy(float), alpha)
+            paper = math.nan
+            if name == "Yb" and group != "all":
+                paper = PAPER_K_SLOPES["Yb"]
+            elif name in ("Yr", "Nb") and group == "all":
+                paper = PAPER_K_SLOPES[name]
+            inside = (bool(line["slope_ci_low"] <= paper <= line["slope_ci_high"])
+                      if math.isfinite(paper) and math.isfinite(line["slope_ci_low"]) else None)
+            rows.append({"name": name, "group": group, **line, "paper_slope": paper,
+                         "paper_inside_ci": inside})
+    columns = ["name", "group", "n", "slope", "slope_stderr", "slope_ci_low", "slope_ci_high",
+               "intercept", "intercept_stderr", "intercept_ci_low", "intercept_ci_high", "rmse",
+               "paper_slope", "paper_inside_ci"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+def nonlinear_derivative_table(campaigns: Sequence[Campaign], *, model: str = "kijima1990",
+                               alpha: float = 0.05, even_keel_only: bool = True,
+                               fits: Mapping[str, FitResult] | None = None) -> pd.DataFrame:
+    """Non-linear derivatives of every campaign against the hull-form parameters (Figs 3.1-3.6).
+
+    Parameters
+    ----------
+    model : str
+        The model form fitted (default ``kijima1990``, whose derivatives Kijima's regressions
+        are of; ``inoue1981`` gives the paper's eq (3-2) derivatives, which have no published
+        regression, the charts being lost).
+    even_keel_only : bool
+        Leave out trimmed campaigns (the regressions are for even keel).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Tidy, one row a (campaign, derivative): ``campaign, ship, condition, k, trim_ratio,
+        name, value, stderr, ci_low, ci_high``, the three parameters ``d(1-C_B)/B, C_B B/L,
+        d C_B/B``, and ``parameter`` (the one Kijima's regression uses), ``parameter_value``
+        and ``kijima1990`` (the regression's value; NaN for other forms).
+    """
+    form = get_model(model)
+    nonlinear = [t.name for t in form.terms
+                 if t.equation in ("Y", "N") and t.beta_order + t.r_order > 1]
+    rows = []
+    for c, result in _fits_for(campaigns, model, alpha, fits):
+        if result is None or (even_keel_only and c.condition.trim != 0):
+            continue
+        hull = _hull(c)
+        for name in nonlinear:
+            if name not in result.coefficients.index:
+                continue
+            row = result.coefficients.loc[name]
+            parameter, poly = KIJIMA_REGRESSIONS.get(name, ("", ())) \
+                if model == "kijima1990" else ("", ())
+            rows.append({"campaign": c.name, "ship": c.ship.name, "condition": c.condition.label,
+                         "k": c.k, "trim_ratio": c.trim_ratio, "name": name,
+                         "value": float(row["value"]), "stderr": float(row["stderr"]),
+                         "ci_low": float(row["ci_low"]), "ci_high": float(row["ci_high"]),
+                         **hull, "parameter": parameter,
+                         "parameter_value": hull[parameter] if parameter else math.nan,
+                         "kijima1990": float(np.polyval(poly, hull[parameter]))
+                         if parameter else math.nan})
+    columns = ["campaign", "ship", "condition", "k", "trim_ratio", "name", "value", "stderr",
+               "ci_low", "ci_high", *PARAMETERS, "parameter", "parameter_value", "kijima1990"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+def hull_form_regression(table: pd.DataFrame, *, alpha: float = 0.05) -> pd.DataFrame:
+    """Lines of each non-linear derivative against the parameter of Kijima's regression.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        :func:`nonlinear_derivative_table` of model form ``kijima1990``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row a derivative: ``name, parameter, n, slope ... rmse`` (as :func:`k_regression`)
+        and Kijima's ``kijima_slope, kijima_intercept`` (NaN for N'_bbr, quadratic in C_B B/L)
+        with ``kijima_slope_inside_ci``.
+    """
+    rows = []
+    for name, (parameter, poly) in KIJIMA_REGRESSIONS.items():
+        sub = table[table["name"] == name]
+        if sub.empty:
+            continue
+        line = _line(sub[parameter].to_numpy(float), sub["value"].to_numpy(float), alpha)
+        slope, intercept = (poly if len(poly) == 2 else (math.nan, math.nan))
+        inside = (bool(line["slope_ci_low"] <= slope <= line["slope_ci_high"])
+                  if math.isfinite(slope) and math.isfinite(line["slope_ci_low"]) else None)
+        rows.append({"name": name, "parameter": parameter, **line, "kijima_slope": slope,
+                     "kijima_intercept": intercept, "kijima_slope_inside_ci": inside})
+    columns = ["name", "parameter", "n", "slope", "slope_stderr", "slope_ci_low",
+               "slope_ci_high", "intercept", "intercept_stderr", "intercept_ci_low",
+               "intercept_ci_high", "rmse", "kijima_slope", "kijima_intercept",
+               "kijima_slope_inside_ci"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+def trim_ratio_table(campaigns: Sequence[Campaign], *, model: str = "inoue1981",
+                     alpha: float = 0.05,
+                     fits: Mapping[str, FitResult] | None = None) -> pd.DataFrame:
+    """Trimmed-to-even-keel ratios of the linear derivatives (Figs 4.1-4.4, 4.20-4.23).
+
+    Each trimmed campaign is paired with the even-keel campaign of the same ship whose mean
+    draft is nearest, within 5 % (the paper trims at fixed mean draft and displacement).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row a (trimmed campaign, derivative): ``ship, campaign, even_keel, trim_ratio,
+        name, value, even_value, ratio, ratio_stderr`` (first-order propagation of the two
+        standard errors, the campaigns independent), ``eq_4_22`` (the (4-22) factor, for
+        N'_b with the measured even-keel lever l_b = N'_b(0)/Y'_b(0)), ``eq_4_22_formula_lb``
+        (with the lever of eq (3-1), as in section 5) and ``kijima1990`` (Kijima's trimmed /
+        even-keel ratio; for Y'_r with the measured convention, m' from the campaign).
+    """
+    pairs = {c.name: (c, r) for c, r in _fits_for(campaigns, model, alpha, fits)}
+    rows = []
+    for c, result in pairs.values():
+        if c.condition.trim == 0 or result is None:
+            continue
+        partners = [(abs(e.condition.d_m / c.condition.d_m - 1), e, er)
+                    for e, er in pairs.values()
+                    if e.ship.name == c.ship.name and e.condition.trim == 0 and er is not None
+                    and abs(e.condition.d_m / c.condition.d_m - 1) <= _DRAFT_MATCH]
+        if not partners:
+            continue
+        _, even, even_result = min(partners, key=lambda p: p[0])
+        t = c.trim_ratio
+        geometry = (c.ship.L, c.ship.B, c.condition.d_m, c.condition.C_B)
+        coefs, even_coefs = result.coefficients, even_result.coefficients
+        lever = (float(even_coefs.at["Nb", "value"]) / float(even_coefs.at["Yb", "value"])
+                 if {"Nb", "Yb"} <= set(even_coefs.index) else None)
+        ino_measured = inoue1981.trim_factors(*geometry, c.condition.trim, lever=lever) \
+            if lever else None
+        ino_formula = inoue1981.trim_factors(*geometry, c.condition.trim)
+        m = c.mass_prime if c.mass_prime is not None else 2 * c.condition.C_B * c.ship.B / c.ship.L
+        k_trim = kijima1990.derivatives(*geometry, c.condition.trim, mass_prime=m)
+        k_even = kijima1990.derivatives(*geometry, 0.0, mass_prime=m)
+        for name in LINEAR_NAMES:
+            if name not in coefs.index or name not in even_coefs.index:
+                continue
+            a, sa = float(coefs.at[name, "value"]), float(coefs.at[name, "stderr"])
+            b, sb = float(even_coefs.at[name, "value"]), float(even_coefs.at[name, "stderr"])
+            ratio = a / b if b != 0 else math.nan
+            se = abs(ratio) * math.hypot(sa / a, sb / b) if a != 0 and b != 0 else math.nan
+            rows.append({"ship": c.ship.name, "campaign": c.name, "even_keel": even.name,
+                         "trim_ratio": t, "name": name, "value": a, "even_value": b,
+                         "ratio": ratio, "ratio_stderr": se,
+                         "eq_4_22": ino_measured[name] if ino_measured else math.nan,
+                         "eq_4_22_formula_lb": ino_formula[name],
+                         "kijima1990": k_trim[name] / k_even[name]})
+    columns = ["ship", "campaign", "even_keel", "trim_ratio", "name", "value", "even_value",
+               "ratio", "ratio_stderr", "eq_4_22", "eq_4_22_formula_lb", "kijima1990"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+def records(frame: pd.DataFrame) -> list[dict[str, Any]]:
+    """A table as a list of plain dicts (NaN as None), for JSON."""
+    out = []
+    for rec in frame.to_dict(orient="records"):
+        out.append({str(k): _plain(v) for k, v in rec.items()})
+    return out
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, np.bool_ | bool):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating | float):
+        v = float(value)
+        return v if math.isfinite(v) else None
+    return value

@@ -1,0 +1,121 @@
+"""Linear straight-line course stability from fitted or formula derivatives (DOMAIN.md section 6).
+
+With measured (fluid-force) derivatives in beta form and the paper's signs (N'_r positive)::
+
+    C = Y'_b (N'_r + m' x'_G) + N'_b (Y'_r - m')
+
+C > 0: the bare hull is stable on a straight course. With the levers (fractions of L, forward of
+midship positive)::
+
+    l'_b = N'_b / Y'_b                         (drift force)
+    l'_r = (N'_r + m' x'_G) / (m' - Y'_r)      (yaw damping over the net centripetal force)
+
+``C = Y'_b (m' - Y'_r)(l'_r - l'_b)``: stable when l'_r > l'_b (for Y'_b > 0, m' > Y'_r). The
+derivatives of any model form are brought to this convention by
+:func:`captive.formulas.paper_linear_derivatives`.
+
+References
+----------
+.. [1] S. Inoue, M. Hirano, K. Kijima, "Hydrodynamic derivatives on ship manoeuvring",
+   Int. Shipbuilding Progress 28(321), 1981 (section 1: course stability differs markedly
+   between even keel and trimmed conditions).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import pandas as pd
+
+from .campaign import Campaign
+from .fit import FitResult
+from .formulas import REGISTRY, Estimate, estimate_all, paper_linear_derivatives
+
+__all__ = ["course_stability", "stability_index"]
+
+
+def stability_index(Yb: float, Yr: float, Nb: float, Nr: float, mass_prime: float | None,
+                    xg_prime: float | None) -> dict[str, Any]:
+    """The stability criterion C and the levers l'_b, l'_r.
+
+    Parameters
+    ----------
+    Yb, Yr, Nb, Nr : float
+        Linear derivatives, L*d system, beta form, the paper's signs (``N' = N'_b b - N'_r r'``,
+        N'_r > 0), measured (fluid-force) convention.
+    mass_prime : float or None
+        m' = m / (0.5 rho L^2 d_m).
+    xg_prime : float or None
+        x'_G = x_G / L, positive forward of midship.
+
+    Returns
+    -------
+    dict
+        ``C``, ``l_b``, ``l_r`` (NaN where m' or x'_G is missing), ``stable`` (True, False, or
+        None when C is not finite) and ``verdict`` (``"stable"``, ``"unstable"``,
+        ``"neutral"`` or ``"unknown: ..."``).
+    """
+    l_b = Nb / Yb if Yb != 0 else math.nan
+    if mass_prime is None or xg_prime is None:
+        missing = " and ".join(n for n, v in (("m'", mass_prime), ("x'_G", xg_prime))
+                               if v is None)
+        return {"C": math.nan, "l_b": l_b, "l_r": math.nan, "stable": None,
+                "verdict": f"unknown: {missing} not given (give the condition's mass and x_G)"}
+    damping = Nr + mass_prime * xg_prime
+    c = Yb * damping + Nb * (Yr - mass_prime)
+    arm = mass_prime - Yr
+    l_r = damping / arm if arm != 0 else math.nan
+    if not math.isfinite(c):
+        return {"C": c, "l_b": l_b, "l_r": l_r, "stable": None,
+                "verdict": "unknown: a derivative is missing"}
+    verdict = "stable" if c > 0 else "unstable" if c < 0 else "neutral"
+    return {"C": c, "l_b": l_b, "l_r": l_r, "stable": c > 0 if c != 0 else None,
+            "verdict": verdict}
+
+
+def course_stability(campaign: Campaign, fits: Mapping[str, FitResult] | None = None,
+                     estimates: Mapping[str, Estimate] | None = None) -> pd.DataFrame:
+    """C and the levers from every fit given and every formula set, for one campaign.
+
+    Parameters
+    ----------
+    campaign : Campaign
+        Gives m' (:attr:`Campaign.mass_prime`, needs the condition's mass) and x'_G = x_G / L.
+    fits : mapping, optional
+        ``{model: FitResult}``; each fit's linear derivatives are used (a fit that left out
+        Y'_r, N'_r, e.g. OTT only, gives C = NaN).
+    estimates : mapping, optional
+        Formula estimates (default: every registered set).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row a source: ``campaign, source`` (``fit:<model>`` or ``formula:<set>``),
+        ``Yb, Yr, Nb, Nr`` (paper's convention), ``mass_prime, xg_prime, C, sign`` (+1, -1, 0 or
+        NaN), ``l_b, l_r, stable, verdict``.
+    """
+    m = campaign.mass_prime
+    xg = campaign.condition.x_G / campaign.ship.L if campaign.condition.x_G is not None else None
+    sources: list[tuple[str, dict[str, float]]] = []
+    for model, result in (fits or {}).items():
+        sources.append((f"fit:{model}",
+                        paper_linear_derivatives(result.form, result.params.to_dict())))
+    for name, est in (estimates if estimates is not None else estimate_all(campaign)).items():
+        sources.append((f"formula:{name}",
+                        paper_linear_derivatives(REGISTRY[name].model, est.values)))
+    rows = []
+    for source, d in sources:
+        s = stability_index(d["Yb"], d["Yr"], d["Nb"], d["Nr"], m, xg)
+        c = s["C"]
+        rows.append({"campaign": campaign.name, "source": source, **d,
+                     "mass_prime": m if m is not None else math.nan,
+                     "xg_prime": xg if xg is not None else math.nan, "C": c,
+                     "sign": math.copysign(1.0, c) if math.isfinite(c) and c != 0
+                     else (0.0 if c == 0 else math.nan),
+                     "l_b": s["l_b"], "l_r": s["l_r"], "stable": s["stable"],
+                     "verdict": s["verdict"]})
+    columns = ["campaign", "source", "Yb", "Yr", "Nb", "Nr", "mass_prime", "xg_prime", "C",
+               "sign", "l_b", "l_r", "stable", "verdict"]
+    return pd.DataFrame(rows, columns=columns)
