@@ -525,6 +525,38 @@ def _line(x: np.ndarray, y: np.ndarray, alpha: float, degree: int = 1) -> dict[s
     return out
 
 
+def _within_line(x: np.ndarray, y: np.ndarray, ship: np.ndarray,
+                 alpha: float) -> dict[str, float]:
+    """One slope for all ships, an intercept per ship (analysis of covariance).
+
+    Only ships with at least two distinct x inform the slope; ``intercept`` is NaN (there is
+    one a ship).
+    """
+    out = _line(np.array([]), np.array([]), alpha)
+    keep = np.array([np.ptp(x[ship == s]) > 0 for s in ship])
+    x, y, ship = x[keep], y[keep], ship[keep]
+    names = sorted(set(ship.tolist()))
+    out["n"] = len(x)
+    if not names:
+        return out
+    X = np.column_stack([x] + [(ship == s).astype(float) for s in names])
+    coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+    resid = y - X @ coef
+    out.update(slope=float(coef[0]), rmse=float(np.sqrt(np.mean(resid**2))))
+    dof = len(x) - X.shape[1]
+    if dof > 0:
+        cov = float(resid @ resid) / dof * np.linalg.inv(X.T @ X)
+        se = math.sqrt(cov[0, 0])
+        q = float(stats.t.ppf(1 - alpha / 2, dof))
+        out.update(slope_stderr=se, slope_ci_low=float(coef[0]) - q * se,
+                   slope_ci_high=float(coef[0]) + q * se)
+    return out
+
+
+#: Group name of the common-slope line with one intercept a ship (:func:`k_regression`).
+WITHIN_SHIPS = "within ships"
+
+
 def k_regression(table: pd.DataFrame, *, alpha: float = 0.05,
                  even_keel_only: bool = True) -> pd.DataFrame:
     """Lines of each linear derivative against k, per ship and over all ships (Figs 2.2-2.5).
@@ -539,7 +571,9 @@ def k_regression(table: pd.DataFrame, *, alpha: float = 0.05,
     Returns
     -------
     pandas.DataFrame
-        One row a (derivative, group): ``name, group`` (a ship's name, or ``"all"``), ``n,
+        One row a (derivative, group): ``name, group`` (a ship's name; ``"all"``, one line
+        through every campaign; or ``"within ships"``, one slope common to all ships with an
+        intercept per ship, the paper's reading of Fig. 2.2; its intercept is NaN), ``n,
         slope, slope_stderr, slope_ci_low, slope_ci_high, intercept, intercept_stderr,
         intercept_ci_low, intercept_ci_high, rmse, paper_slope`` (pi/2 for Y'_b per ship, the
         slope of eq (3-1) for Y'_r and N'_b over all ships; NaN otherwise) and
@@ -553,8 +587,12 @@ def k_regression(table: pd.DataFrame, *, alpha: float = 0.05,
         if sub.empty:
             continue
         groups = [(str(s), g) for s, g in sub.groupby("ship", sort=True)] + [("all", sub)]
-        for group, g in groups:
-            line = _line(g["k"].to_numpy(float), g["value"].to_numpy(float), alpha)
+        for group, g in groups + [(WITHIN_SHIPS, sub)]:
+            if group == WITHIN_SHIPS:
+                line = _within_line(g["k"].to_numpy(float), g["value"].to_numpy(float),
+                                    g["ship"].astype(str).to_numpy(), alpha)
+            else:
+                line = _line(g["k"].to_numpy(float), g["value"].to_numpy(float), alpha)
             paper = math.nan
             if name == "Yb" and group != "all":
                 paper = PAPER_K_SLOPES["Yb"]

@@ -204,6 +204,10 @@ def test_k_regression_recovers_the_planted_slopes(fleet):
         assert row["slope_ci_low"] <= math.pi / 2 <= row["slope_ci_high"]
         assert row["slope"] == pytest.approx(math.pi / 2, abs=0.1)    # 0.1 % scatter
         assert row["paper_inside_ci"]
+    within = reg.loc[("Yb", "within ships")]
+    assert within["n"] == 9 and within["slope_ci_low"] <= math.pi / 2 <= within["slope_ci_high"]
+    assert within["slope_stderr"] < reg.loc[("Yb", "P"), "slope_stderr"]
+    assert math.isnan(within["intercept"])
     # over all ships Y'_b is no line (offsets), Y'_r and N'_b are
     assert reg.loc[("Yr", "all"), "slope"] == pytest.approx(0.8, abs=0.05)
     assert reg.loc[("Nb", "all"), "slope"] == pytest.approx(1.1, abs=0.05)
