@@ -76,7 +76,8 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--out", required=True, help="output folder for the reports")
     b.add_argument("--model", default="inoue1981", choices=sorted(MODELS),
                    help="model form (default: inoue1981)")
-    b.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
+    b.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                   help="worker processes (default: one per core)")
     b.add_argument("--format", default="csv,json,md,html",
                    help="comma-separated report formats from csv,json,md,html,tex,xlsx "
                         "(default csv,json,md,html)")
@@ -98,6 +99,17 @@ def _parser() -> argparse.ArgumentParser:
                    "inoue1981)")
     c.add_argument("--json", metavar="FILE|-", help="write JSON to FILE, or to stdout with '-'")
     # --- end compare ---
+    # --- reduce (captive.reduce) ---
+    rd = sub.add_parser("reduce", help="reduce a folder of raw time-series records to steady "
+                        "runs (runs.csv layout, with standard errors and quality flags)")
+    rd.add_argument("raw_dir", metavar="RAW_DIR", help="folder of raw records")
+    rd.add_argument("--profile", required=True, help="facility profile: a TOML file or the "
+                    "name of a shipped profile (captive, example_kgf_csv, ...)")
+    rd.add_argument("--out", metavar="FILE", help="write the runs table to FILE (CSV) and every "
+                    "step taken to FILE with .steps.json; default: the table to stdout")
+    rd.add_argument("--length", type=float, metavar="L", help="model length L [m], for "
+                    "r' = r L / U of rotating-arm runs")
+    # --- end reduce ---
     return p
 
 
@@ -372,6 +384,35 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 _COMMANDS["compare"] = _cmd_compare
 # --- end compare ---
+
+
+# --- reduce (captive.reduce) ---
+def _cmd_reduce(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .reduce import reduce_directory
+
+    if args.length is not None and not args.length > 0:
+        raise _UsageError(f"captive reduce: --length must be positive, not {args.length}")
+    reduction = reduce_directory(args.raw_dir, args.profile, length=args.length)
+    text = reduction.table.to_csv(index=False, lineterminator="\n")
+    if not args.out:
+        sys.stdout.write(text)
+        return EXIT_OK
+    out = Path(args.out)
+    steps = out.with_name(out.stem + ".steps.json")
+    atomic_write_text(out, text)
+    _write_json(str(steps), reduction.to_dict())
+    flagged = reduction.flagged
+    print(f"reduced {len(reduction.runs)} records in {args.raw_dir} with profile "
+          f"{reduction.profile}: {len(flagged)} flagged; runs in {out}, steps in {steps}")
+    for run in flagged:
+        print(f"  run {run.run}: {'; '.join(str(f) for f in run.flags)}")
+    return EXIT_OK
+
+
+_COMMANDS["reduce"] = _cmd_reduce
+# --- end reduce ---
 
 
 if __name__ == "__main__":  # pragma: no cover
