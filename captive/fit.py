@@ -468,7 +468,7 @@ def standard_error_weights(campaign: Campaign, equation: str) -> np.ndarray:
     bad = ~(np.isfinite(se) & (se > 0))
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise FitError(f"{campaign.name}: run {runs.index[i]}: {col} is {runs[col].iloc[i]!r}; "
+        raise FitError(f"{campaign.name}: run {runs.index[i]}: {col} is {runs[col].iloc[i]}; "
                        "a standard error must be a positive number")
     scale = (moment_scale if equation == "N" else force_scale)(
         "L*d", campaign.rho, campaign.ship.L, campaign.condition.d_m, runs["U"].to_numpy())

@@ -281,7 +281,7 @@ def parse_term(equation: str, text: str) -> Term:
             raise FitError(f"term {text!r}: a coefficient of the {equation} equation must be "
                            f"named {equation}..., not {name!r}")
     sign = 1.0
-    if raw[:1] in "+-":
+    if raw and raw[0] in "+-":
         sign = -1.0 if raw[0] == "-" else 1.0
         raw = raw[1:].strip()
     factors: list[tuple[str, bool, int]] = []
