@@ -396,6 +396,10 @@ def compare(campaign: Campaign, *, reference: str = "inoue1981", alpha: float = 
     notes += [f"model {m} not fitted: {why}" for m, why in failures.items()]
     if ref.model != reference:
         notes.append(f"reference fit {reference} failed; curves compared with {ref.model}")
+    if "linear" in all_fits and any(fs.model == "linear" for fs in REGISTRY.values()):
+        notes.append("model form linear is fitted to every run, so its derivatives absorb the "
+                     "non-linear forces of the larger drift angles and yaw rates: compare the "
+                     "linear-form sets (clarke1983) by their force curves too")
     return Comparison(
         campaign=campaign.name, reference=ref.model,
         coefficients=coefficient_table(campaign, all_fits, estimates),

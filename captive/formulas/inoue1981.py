@@ -1,5 +1,12 @@
 """Approximate formulae of Inoue, Hirano & Kijima (1981) for the bare-hull linear derivatives.
 
+Eq (2-3) lifting-surface theory (:func:`lifting_surface_derivatives`), eq (2-4) lift plus cross
+flow for Y'_b (:func:`cross_flow_yb`), eq (3-1) even keel (:func:`even_keel_derivatives`),
+eq (4-22) trim (:func:`trim_factors`, :func:`linear_derivatives`) and the combined formula of
+section 5 (:func:`combined_formula`). The non-linear derivatives of eq (3-2) are given in the
+paper only as charts (Figs 3.1-3.6), lost in the scan: the registered set ``inoue1981`` is the
+four linear derivatives.
+
 All values are in the paper's L*d system and its sign convention: derivatives with respect to the
 drift angle beta [rad], ``N' = N'_b b - N'_r r' + ...`` with N'_r positive, and measured
 (fluid-force) derivatives, i.e. Y'_r includes the added-mass part.
