@@ -57,8 +57,8 @@ from .formulas import (
 from .models import get_model
 
 __all__ = ["Comparison", "KIJIMA_REGRESSIONS", "coefficient_table", "compare",
-           "fit_forms", "force_curve_rms", "force_curves", "hull_form_regression",
-           "k_regression", "linear_derivative_table", "load_campaigns",
+           "eq_4_22_lines", "fit_forms", "force_curve_rms", "force_curves", "hull_form_regression",
+           "k_lines", "k_regression", "linear_derivative_table", "load_campaigns",
            "nonlinear_derivative_table", "records", "curve_domain", "trim_ratio_table"]
 
 N_BETA = 41                 # points of a force curve between the extreme tested drift angles
@@ -751,6 +751,35 @@ def trim_ratio_table(campaigns: Sequence[Campaign], *, model: str = "inoue1981",
     columns = ["ship", "campaign", "even_keel", "trim_ratio", "name", "value", "even_value",
                "ratio", "ratio_stderr", "eq_4_22", "eq_4_22_formula_lb", "kijima1990"]
     return pd.DataFrame(rows, columns=columns)
+
+
+def k_lines() -> dict[str, tuple[str, float, float]]:
+    """Straight lines of the paper against k, ``{name: (label, slope, intercept)}``.
+
+    Y'_b: slope pi/2 (Fig. 2.2; each ship has its own intercept, 1.4 C_B B/L by eq (2-4), so
+    the line drawn is through the origin); Y'_r = pi k / 4 and N'_b = k by eq (3-1). N'_r =
+    0.54 k - k^2 is not straight and has no line here.
+    """
+    return {"Yb": ("slope pi/2 (Fig. 2.2)", math.pi / 2, 0.0),
+            "Yr": ("eq (3-1): pi k/4", math.pi / 4, 0.0),
+            "Nb": ("eq (3-1): k", 1.0, 0.0)}
+
+
+def eq_4_22_lines(lever: float | None = None) -> dict[str, tuple[str, float, float]]:
+    """The eq (4-22) ratios as lines in t = tau/d_m, ``{name: (label, slope, intercept)}``.
+
+    Parameters
+    ----------
+    lever : float, optional
+        l_b = N'_b(0) / Y'_b(0) of the ship (fraction of L); N'_b's line needs it and is left
+        out without it.
+    """
+    lines = {"Yb": ("eq (4-22): 1 + 2t/3", 2.0 / 3.0, 1.0),
+             "Yr": ("eq (4-22): 1 + 0.80 t", 0.80, 1.0),
+             "Nr": ("eq (4-22): 1 + 0.30 t", 0.30, 1.0)}
+    if lever:
+        lines["Nb"] = (f"eq (4-22): 1 - 0.27 t / {lever:.3g}", -0.27 / lever, 1.0)
+    return lines
 
 
 def records(frame: pd.DataFrame) -> list[dict[str, Any]]:

@@ -17,10 +17,12 @@ from captive.compare import (
     coefficient_table,
     compare,
     curve_domain,
+    eq_4_22_lines,
     fit_forms,
     force_curve_rms,
     force_curves,
     hull_form_regression,
+    k_lines,
     k_regression,
     linear_derivative_table,
     load_campaigns,
@@ -215,6 +217,15 @@ def test_k_regression_recovers_the_planted_slopes(fleet):
     assert reg.loc[("Yb", "all"), "rmse"] > 5 * reg.loc[("Yb", "P"), "rmse"]
 
 
+def test_k_lines_are_eq_3_1():
+    lines = k_lines()
+    d = inoue1981.linear_derivatives(L, 0.408, 0.171, 0.773)
+    for name in ("Yr", "Nb"):
+        _, slope, intercept = lines[name]
+        assert slope * (2 * 0.171 / L) + intercept == pytest.approx(d[name], rel=1e-12)
+    assert lines["Yb"][1] == pytest.approx(math.pi / 2) and "Nr" not in lines
+
+
 def test_k_regression_of_a_hand_table():
     """Exact data: the line through (0.1, 0.3), (0.2, 0.5), (0.3, 0.7) is 2 k + 0.1."""
     table = pd.DataFrame({"ship": "S", "k": [0.1, 0.2, 0.3], "trim_ratio": 0.0, "name": "Nb",
@@ -265,6 +276,11 @@ def test_trim_ratios_against_eq_4_22():
     assert table.at["Nb", "eq_4_22"] == pytest.approx(table.at["Nb", "eq_4_22_formula_lb"],
                                                       rel=0.05)
     assert np.isfinite(table["kijima1990"]).all()
+    lines = eq_4_22_lines(lever=0.25)
+    for name, (_, slope, intercept) in lines.items():   # the lines pass through the points
+        assert intercept + slope * 0.7 == pytest.approx(
+            inoue1981.trim_factors(L, B, d, cb, 0.7 * d, lever=0.25)[name])
+    assert "Nb" not in eq_4_22_lines()
 
 
 def test_load_campaigns_and_cli_compare(tmp_path, fleet, capsys):
