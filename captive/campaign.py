@@ -278,8 +278,8 @@ def load_campaign(path: str | Path) -> Campaign:
     meta = _read_toml(toml_path)
     ship, condition, rho, records, name = _particulars_from_toml(meta, toml_path)
     if "raw" in records:
-        raise CampaignError(f"{toml_path}: [records] raw: raw time-series records are not "
-                            "supported by this version; reduce them to runs.csv first")
+        return _campaign_from_raw(path, toml_path, records, ship, condition, rho,
+                                  name or path.resolve().name)
     runs_path = path / records.get("runs", "runs.csv")
     runs, header_lines = _read_runs_csv(runs_path)
     return Campaign.from_runs(
@@ -288,6 +288,34 @@ def load_campaign(path: str | Path) -> Campaign:
         inertia_corrected=records.get("inertia_corrected", False),
         rig_mass=records.get("rig_mass", 0.0), source=str(runs_path), path=path,
         header_lines=header_lines, particulars_source=str(toml_path))
+
+
+def _campaign_from_raw(path: Path, toml_path: Path, records: Mapping[str, Any], ship: Ship,
+                       condition: LoadCondition, rho: float, name: str) -> Campaign:
+    """``[records] raw``: reduce a folder of raw records (or read a tank's reduced table) with
+    ``[records] profile``, then validate the runs like ``runs.csv``. The reduced runs keep
+    their standard errors (``X_se``, ``Y_se``, ``N_se`` ...) and quality flags as columns."""
+    from .io import load_profile, read_table  # io and reduce sit above campaign: import late
+    from .reduce import reduce_directory
+
+    if "profile" not in records:
+        raise CampaignError(f"{toml_path}: [records] raw needs [records] profile, the facility "
+                            "profile that says how to read the records")
+    local = path / records["profile"]
+    profile = load_profile(local if local.is_file() else records["profile"])
+    raw = path / records["raw"]
+    inertia_corrected = records.get("inertia_corrected", False)
+    if raw.is_file() and profile.table:
+        runs = read_table(raw, profile, rho=rho, length=ship.L, draft=condition.d_m)
+        inertia_corrected = inertia_corrected or runs.attrs["inertia_corrected"]
+    elif raw.is_dir():
+        runs = reduce_directory(raw, profile, length=ship.L).table
+    else:
+        raise CampaignError(f"{toml_path}: [records] raw = {records['raw']!r}: {raw} is not a "
+                            "directory of raw records (nor a table, for a profile with [table])")
+    return Campaign.from_runs(runs, ship=ship, condition=condition, rho=rho, name=name,
+                              inertia_corrected=inertia_corrected,
+                              rig_mass=records.get("rig_mass", 0.0), source=str(raw), path=path)
 
 
 def _read_toml(path: Path) -> dict[str, Any]:
