@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .atomic import atomic_write_text
+from .atomic import atomic_write_bytes, atomic_write_text
 from .conventions import force_scale, mass_scale
 from .formulas.inoue1981 import linear_derivatives
 from .inertia import rigid_body_inertia
@@ -143,6 +143,10 @@ TABLE2: tuple[tuple[str, float, float, float, float, float, float, float | None]
     ("4214W", 0.6, 0.385, 0.092, 0.771, 68.272, +0.340, None),
     ("4214W", 0.7, 0.385, 0.108, 0.779, 80.977, +0.290, None),
 )
+
+#: Campaigns delivered as raw time-series records instead of reduced runs, and their format:
+#: the ballast-trimmed oil tanker C and cargo ship H of the paper's Figs 4.24 and 4.25.
+RAW_CAMPAIGNS: dict[str, str] = {}   # PENDING: {"C-ballast-trim": "csv", "H-ballast-trim": "tdms"}
 
 _CONDITION_WORDS = {"full": "full load, even keel", "half": "half load, even keel",
                     "ballast": "ballast, even keel",
@@ -328,6 +332,10 @@ class SampleSpec:
         Standard deviation of the scatter, as a fraction of each force's range.
     notes : tuple of str
         Comment lines for ``campaign.toml`` (choices made for missing values).
+    raw : {"", "csv", "tdms"}
+        ``""``: the campaign is delivered as reduced runs (``runs.csv``); otherwise as raw
+        time-series records of that format in ``raw/``, with a facility profile
+        (:data:`RAW_FACILITIES`).
     """
 
     name: str
@@ -348,6 +356,7 @@ class SampleSpec:
     deviation: Mapping[str, float] = field(default_factory=dict)
     scatter: float = 0.015
     notes: tuple[str, ...] = ()
+    raw: str = ""
 
     @property
     def k(self) -> float:
@@ -383,7 +392,7 @@ def _spec(name: str, ship: str, label: str, B: float, d_m: float, trim_ratio: fl
                       x_G=round(-x_g_aft * L, 6), trim=trim,
                       truth=truth_coefficients(formula, deviation), seed=seed,
                       description=description, formula=formula, deviation=deviation,
-                      scatter=scatter, notes=notes)
+                      scatter=scatter, notes=notes, raw=RAW_CAMPAIGNS.get(name, ""))
 
 
 def _table1_specs() -> list[SampleSpec]:
@@ -498,6 +507,409 @@ def synthesise_runs(spec: SampleSpec, matrix: pd.DataFrame | None = None) -> pd.
     return table[["run", "test", "U", "beta_deg", "r_prime", "X", "Y", "N"]]
 
 
+# --- raw time-series records ---------------------------------------------------------------------
+
+G0 = 9.80665                     # standard gravity, for kgf [m/s^2]
+RAW_NOISE = 2.0                  # sample noise / run-to-run scatter of the means (both in N)
+RAW_NOISE_TIME = 0.3             # correlation time of the sample noise (AR(1)) [s]
+
+
+@dataclass(frozen=True)
+class RawFacility:
+    """A made-up tank that delivers raw records, and the profile that reads them.
+
+    Attributes
+    ----------
+    name : str
+    kind : {"csv", "tdms"}
+    sample_rate : float
+        [Hz]
+    x_pivot : float
+        Where the rotating arm sets U and the drift angle, from midship, forward. [m]
+    rest, ramp, steady : float
+        Durations of the record at rest (each end), of each speed ramp and of the steady
+        part. [s]
+    zero_files : bool
+        Zero readings as separate files (before and after the run) instead of segments at rest
+        at the record's ends.
+    profile : str
+        The facility profile (TOML), written beside the records' folder.
+    """
+
+    name: str
+    kind: str
+    sample_rate: float
+    x_pivot: float
+    rest: float
+    ramp: float
+    steady: float
+    zero_files: bool
+    profile: str
+
+
+_CSV_PROFILE = """\
+# SYNTHETIC facility profile made by captive.sample_data: a made-up tank, not a real facility.
+# ';'-separated text records written by a carriage PC in kgf and mm/s, with a comment header
+# (run, test), a units row, fore and aft sway gauges 0.8 m either side of midship, a surge gauge
+# that reads positive aft, and zero segments at rest before and after each run.
+[facility]
+name = "synthetic-kgf-csv"
+description = "SYNTHETIC: ';' text, kgf gauges at +-0.8 m, deg, mm/s, pre/post zero segments"
+
+[format]
+kind = "csv"
+pattern = "*.csv"
+delimiter = ";"
+comment = "#"
+units_row = true
+
+[run]
+id = "header:run"
+test = "header:test"
+
+[time]
+source = "Time"
+unit = "s"
+
+[channels.speed]
+source = "Vcarr"
+unit = "mm/s"
+
+[channels.drift_angle]
+source = "Drift"
+unit = "deg"
+
+[channels.radius]
+source = "Rarm"            # arm radius to midship; 0 in OTT records
+unit = "m"
+optional = true
+
+[channels.surge]
+source = "Fx"
+unit = "kgf"
+sign = -1                  # this tank's surge gauge reads positive aft
+full_scale = 5.0
+
+[channels.sway_fore]
+source = "FyF"
+unit = "kgf"
+full_scale = 10.0
+
+[channels.sway_aft]
+source = "FyA"
+unit = "kgf"
+full_scale = 10.0
+
+[geometry]
+x_sway_fore = 0.8          # [m] forward of midship
+x_sway_aft = -0.8
+x_pivot = 0.0              # the arm sets the drift angle at midship
+
+[zero]
+source = "segment"
+pre = 3.0                  # [s] at rest at the start of each record
+post = 3.0                 # [s] at rest at its end
+
+[window]
+method = "detect"
+tolerance = 0.01
+min_duration = 8.0
+smoothing = 0.5
+trim = 1.0
+
+[quality]
+min_window = 10.0
+zero_drift = 0.02          # of full scale
+speed_tolerance = 0.01
+"""
+
+_TDMS_PROFILE = """\
+# SYNTHETIC facility profile made by captive.sample_data: a made-up tank, not a real facility.
+# NI LabVIEW TDMS records of a rotating arm with a 3-component balance 0.25 m forward of
+# midship, where the arm also sets U and the drift angle. The balance's y is positive to port,
+# so Fy and Mz flip sign; Mz is written in N mm. Zero readings are separate files
+# <stem>_zero.tdms (before the run) and <stem>_post.tdms (after it); run, test and arm radius
+# are group properties; time comes from the waveform properties (wf_increment).
+[facility]
+name = "synthetic-labview-balance"
+description = "SYNTHETIC: TDMS, Y/N balance and pivot at x = 0.25 m, zero files, 4 Hz low-pass"
+
+[format]
+kind = "tdms"
+pattern = "*.tdms"
+group = "Measurement"
+
+[run]
+id = "header:Run"
+test = "header:Test"
+
+[channels.speed]
+source = "Carriage Speed"
+unit = "m/s"
+
+[channels.drift_angle]
+source = "Drift Angle"
+unit = "rad"
+
+[channels.radius]
+header = "Arm Radius"      # to the pivot, signed, > 0 turning to starboard
+unit = "m"
+optional = true
+
+[channels.surge]
+source = "Fx"
+unit = "N"
+full_scale = 100.0
+
+[channels.sway]
+source = "Fy"
+unit = "N"
+sign = -1
+full_scale = 200.0
+
+[channels.yaw_moment]
+source = "Mz"
+unit = "N mm"
+sign = -1
+full_scale = 100000.0
+
+[geometry]
+x_balance = 0.25           # [m] forward of midship: N_mid = N_P + x_P Y
+x_pivot = 0.25             # the arm's pivot, where U and the drift angle are set
+
+[zero]
+source = "file"
+file = "{stem}_zero{suffix}"
+post_file = "{stem}_post{suffix}"
+
+[window]
+method = "detect"
+tolerance = 0.015
+min_duration = 5.0
+smoothing = 0.5
+trim = 0.5
+lowpass = 4.0              # [Hz] zero-phase Butterworth
+lowpass_order = 4
+
+[quality]
+zero_drift = 0.01
+"""
+
+#: The made-up facilities of the raw campaigns, by record format.
+RAW_FACILITIES: dict[str, RawFacility] = {
+    "csv": RawFacility(name="synthetic-kgf-csv", kind="csv", sample_rate=20.0, x_pivot=0.0,
+                       rest=3.5, ramp=3.0, steady=16.0, zero_files=False,
+                       profile=_CSV_PROFILE),
+    "tdms": RawFacility(name="synthetic-labview-balance", kind="tdms", sample_rate=25.0,
+                        x_pivot=0.25, rest=1.0, ramp=2.5, steady=12.0, zero_files=True,
+                        profile=_TDMS_PROFILE),
+}
+_CSV_GAUGE_X = 0.8               # fore and aft sway gauges of the kgf tank [m]
+_TDMS_BALANCE_X = 0.25           # balance reference point of the LabVIEW tank [m]
+
+
+def raw_runs(spec: SampleSpec, facility: RawFacility) -> pd.DataFrame:
+    """The steady part of each raw record: rig settings, kinematics at midship and readings.
+
+    The rig sets a carriage speed U_p and drift angle beta_p at its pivot ``x_pivot`` and an arm
+    radius R = L / r' to the pivot (r = U_p / R); at midship ``u = U_p cos(beta_p)``,
+    ``v = -U_p sin(beta_p) - x_pivot r`` (DOMAIN.md section 3, step 4). beta_p is the planned
+    midship drift angle corrected for the pivot and rounded to 0.1 deg, as a tank sets it, so
+    the midship drift angles come out near but not at the planned ones. The readings are the
+    truth forces at the midship kinematics with the run-to-run scatter of the reduced
+    campaigns, plus the rigid-body inertia a dynamometer sees. [N, N m]
+    """
+    matrix = test_matrix()
+    rng = np.random.default_rng([spec.seed, 2])
+    n = len(matrix)
+    beta_nominal = np.deg2rad(matrix["beta_deg"].to_numpy(dtype=float))
+    r_nominal = matrix["r_prime"].to_numpy(dtype=float)
+    speed_p = np.round(nominal_speed(spec.L) * (1 + SPEED_SCATTER * rng.standard_normal(n)), 4)
+    radius = np.where(r_nominal != 0, spec.L / np.where(r_nominal != 0, r_nominal, 1.0), 0.0)
+    r = np.where(radius != 0, speed_p / np.where(radius != 0, radius, 1.0), 0.0)
+    # the tank sets the drift angle at the pivot, to 0.1 deg, for the planned one at midship:
+    # tan(beta_mid) = (sin(beta_p) + x_p / R) / cos(beta_p)  =>  beta_p = beta - asin(c cos beta)
+    c = facility.x_pivot * np.where(radius != 0, 1.0 / np.where(radius != 0, radius, 1.0), 0.0)
+    beta_p = np.deg2rad(np.round(np.rad2deg(beta_nominal - np.arcsin(c * np.cos(beta_nominal))),
+                                 1))
+    u = speed_p * np.cos(beta_p)
+    v = -speed_p * np.sin(beta_p) - facility.x_pivot * r
+    speed = np.hypot(u, v)
+    beta = np.arctan2(-v, u)
+    r_prime = r * spec.L / speed
+    clean = truth_forces(spec.truth, beta, r_prime)
+    noisy = {eq: v + spec.scatter * np.ptp(v) * rng.standard_normal(n) for eq, v in clean.items()}
+    f = force_scale("L*d", spec.rho, spec.L, spec.d_m, speed)
+    dX, dY, dN = rigid_body_inertia(speed, beta, r_prime, length=spec.L, mass=spec.mass,
+                                    x_g=spec.x_G)
+    table = matrix.rename(columns={"beta_deg": "beta_planned_deg", "r_prime": "r_prime_planned"})
+    table["U_set"], table["beta_set_deg"], table["R_set"] = speed_p, np.rad2deg(beta_p), radius
+    table["U"], table["beta"], table["r_prime"] = speed, beta, r_prime
+    table["X"] = noisy["X"] * f + dX
+    table["Y"] = noisy["Y"] * f + dY
+    table["N"] = noisy["N"] * f * spec.L + dN
+    # per equation: standard deviation of the run-to-run scatter in N (N m), at nominal speed
+    f0 = float(force_scale("L*d", spec.rho, spec.L, spec.d_m, nominal_speed(spec.L)))
+    table.attrs["scatter"] = {"X": spec.scatter * float(np.ptp(clean["X"])) * f0,
+                              "Y": spec.scatter * float(np.ptp(clean["Y"])) * f0,
+                              "N": spec.scatter * float(np.ptp(clean["N"])) * f0 * spec.L}
+    return table
+
+
+def _speed_profile(facility: RawFacility) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Time, the speed shape s(t) in [0, 1] (half-cosine ramps) and ds/dt of one record."""
+    dt = 1.0 / facility.sample_rate
+    total = 2 * facility.rest + 2 * facility.ramp + facility.steady
+    time = np.arange(round(total / dt) + 1) * dt
+    t_up, t_down = facility.rest, facility.rest + facility.ramp + facility.steady
+    up = np.clip((time - t_up) / facility.ramp, 0.0, 1.0)
+    down = np.clip((time - t_down) / facility.ramp, 0.0, 1.0)
+    shape = 0.5 * (1 - np.cos(np.pi * up)) - 0.5 * (1 - np.cos(np.pi * down))
+    rate = np.gradient(shape, time)
+    return time, shape, rate
+
+
+def _ar1(rng: np.random.Generator, n: int, sd: float, dt: float) -> np.ndarray:
+    """Gaussian AR(1) noise of standard deviation ``sd`` and correlation time RAW_NOISE_TIME."""
+    phi = float(np.exp(-dt / RAW_NOISE_TIME))
+    w = rng.standard_normal(n) * sd * np.sqrt(1 - phi**2)
+    out = np.empty(n)
+    out[0] = rng.standard_normal() * sd
+    for i in range(1, n):
+        out[i] = phi * out[i - 1] + w[i]
+    return out
+
+
+def _gauge_series(spec: SampleSpec, facility: RawFacility, runs: pd.DataFrame
+                  ) -> list[dict[str, object]]:
+    """Per run: time, speed, and each gauge's physical reading (tank axes, before zero)."""
+    time, shape, rate = _speed_profile(facility)
+    dt = 1.0 / facility.sample_rate
+    rng = np.random.default_rng([spec.seed, 3])
+    sd = {eq: RAW_NOISE * v for eq, v in runs.attrs["scatter"].items()}
+    n = time.size
+    out = []
+    for row in runs.itertuples():
+        load = shape**2                                   # forces go with U^2
+        X = row.X * load - spec.mass * row.U_set * rate    # the gauge also accelerates the model
+        Y, N = row.Y * load, row.N * load
+        quiet = 0.3 + 0.7 * shape                         # less noise at rest than under way
+        noise = {eq: quiet * _ar1(rng, n, sd[eq], dt) for eq in ("X", "Y", "N")}
+        speed = row.U_set * shape + 0.0005 * shape * rng.standard_normal(n)
+        out.append({"time": time, "speed": speed, "X": X + noise["X"], "Y": Y + noise["Y"],
+                    "N": N + noise["N"], "run": row})
+    return out
+
+
+def _zero_offsets(rng: np.random.Generator, names: Sequence[str], scale: Mapping[str, float]
+                  ) -> dict[str, float]:
+    return {name: float(scale[name] * rng.uniform(-1.0, 1.0)) for name in names}
+
+
+def _raw_csv_records(spec: SampleSpec, facility: RawFacility) -> dict[str, bytes]:
+    """The kgf tank's records: {file name: bytes}."""
+    runs = raw_runs(spec, facility)
+    series = _gauge_series(spec, facility, runs)
+    rng = np.random.default_rng([spec.seed, 4])
+    gauges = ("Fx", "FyF", "FyA")
+    offsets = _zero_offsets(rng, gauges, {"Fx": 0.05, "FyF": 0.08, "FyA": 0.08})    # [kgf]
+    files = {}
+    for number, rec in enumerate(series, start=101):
+        row = rec["run"]
+        time = rec["time"]
+        n = time.size  # type: ignore[union-attr]
+        # gauges in kgf; surge reads positive aft (sign -1); fore/aft sway split of Y and N
+        physical = {"Fx": -rec["X"] / G0,  # type: ignore[operator]
+                    "FyF": (rec["Y"] + rec["N"] / _CSV_GAUGE_X) / 2 / G0,  # type: ignore[operator]
+                    "FyA": (rec["Y"] - rec["N"] / _CSV_GAUGE_X) / 2 / G0}  # type: ignore[operator]
+        drift = {g: float(0.0015 * rng.standard_normal()) for g in gauges}   # post - pre [kgf]
+        frac = time / time[-1]  # type: ignore[index,operator]
+        columns = {"Time": time,
+                   "Vcarr": np.round(np.asarray(rec["speed"]) * 1000.0, 1),
+                   "Drift": np.full(n, row.beta_set_deg, dtype=float),
+                   "Rarm": np.full(n, row.R_set, dtype=float)}
+        for g in gauges:
+            columns[g] = physical[g] + offsets[g] + drift[g] * frac
+        formats = {"Time": "{:.2f}", "Vcarr": "{:.1f}", "Drift": "{:.1f}", "Rarm": "{:.4f}",
+                   "Fx": "{:.4f}", "FyF": "{:.4f}", "FyA": "{:.4f}"}
+        text = [[formats[c].format(v) for v in np.asarray(values)]
+                for c, values in columns.items()]
+        body = "".join(";".join(cells) + "\n" for cells in zip(*text, strict=True))
+        head = (f"# SYNTHETIC DATA made by captive.sample_data (seed {spec.seed}); not "
+                "measurements\n"
+                f"# run = {number}\n# test = {row.test}\n"
+                f"# model = {spec.name}\n"
+                "Time;Vcarr;Drift;Rarm;Fx;FyF;FyA\ns;mm/s;deg;m;kgf;kgf;kgf\n")
+        files[f"run{number}.csv"] = (head + body).encode()
+    return files
+
+
+def _tdms_bytes(group_properties: Mapping[str, object], channels: Mapping[str, np.ndarray],
+                units: Mapping[str, str], dt: float, seed: int) -> bytes:
+    import io
+
+    from nptdms import ChannelObject, GroupObject, RootObject, TdmsWriter
+
+    buffer = io.BytesIO()
+    root = RootObject(properties={
+        "description": f"SYNTHETIC DATA made by captive.sample_data (seed {seed}); "
+                       "not measurements"})
+    group = GroupObject("Measurement", properties=dict(group_properties))
+    objects = [ChannelObject("Measurement", name, np.asarray(values, dtype=np.float64),
+                             properties={"unit_string": units[name], "wf_increment": dt,
+                                         "wf_start_offset": 0.0})
+               for name, values in channels.items()]
+    with TdmsWriter(buffer) as writer:
+        writer.write_segment([root, group, *objects])
+    return buffer.getvalue()
+
+
+def _raw_tdms_records(spec: SampleSpec, facility: RawFacility) -> dict[str, bytes]:
+    """The LabVIEW tank's records and zero files: {file name: bytes}."""
+    runs = raw_runs(spec, facility)
+    series = _gauge_series(spec, facility, runs)
+    rng = np.random.default_rng([spec.seed, 4])
+    dt = 1.0 / facility.sample_rate
+    units = {"Carriage Speed": "m/s", "Drift Angle": "rad", "Fx": "N", "Fy": "N", "Mz": "N mm"}
+    gauges = ("Fx", "Fy", "Mz")
+    offsets = _zero_offsets(rng, gauges, {"Fx": 0.5, "Fy": 0.8, "Mz": 150.0})
+    sd_zero = {"Fx": 0.01, "Fy": 0.01, "Mz": 2.0}         # gauge noise at rest
+    n_zero = round(3.0 / dt)
+    files = {}
+    for number, rec in enumerate(series, start=1):
+        row = rec["run"]
+        run_id = f"R{number:03d}"
+        n = np.asarray(rec["time"]).size
+        Y, N = np.asarray(rec["Y"]), np.asarray(rec["N"])
+        physical = {"Fx": np.asarray(rec["X"]),
+                    "Fy": -Y,                                        # balance y to port
+                    "Mz": -(N - _TDMS_BALANCE_X * Y) * 1000.0}       # N mm about the balance
+        drift = {g: float(0.0005 * sd_zero[g] / 0.01 * rng.standard_normal()) for g in gauges}
+        props: dict[str, object] = {"Run": run_id, "Test": row.test, "Model": spec.name}
+        if row.test == "RAT":
+            props["Arm Radius"] = float(row.R_set)
+        record = {"Carriage Speed": np.round(np.asarray(rec["speed"]), 5),
+                  "Drift Angle": np.full(n, float(np.deg2rad(row.beta_set_deg)))}
+        for g in gauges:
+            record[g] = np.round(physical[g] + offsets[g] + 0.5 * drift[g], 4)
+        files[f"{run_id}.tdms"] = _tdms_bytes(props, record, units, dt, spec.seed)
+        for suffix, share in (("_zero", 0.0), ("_post", 1.0)):
+            zero = {"Carriage Speed": np.zeros(n_zero), "Drift Angle": np.zeros(n_zero)}
+            for g in gauges:
+                zero[g] = np.round(offsets[g] + share * drift[g]
+                                   + sd_zero[g] * rng.standard_normal(n_zero), 4)
+            files[f"{run_id}{suffix}.tdms"] = _tdms_bytes(props, zero, units, dt, spec.seed)
+    return files
+
+
+def raw_records(spec: SampleSpec) -> dict[str, bytes]:
+    """The raw records of a raw campaign, ``{file name: contents}`` for its ``raw/`` folder."""
+    facility = RAW_FACILITIES[spec.raw]
+    if facility.kind == "csv":
+        return _raw_csv_records(spec, facility)
+    return _raw_tdms_records(spec, facility)
+
+
 # --- files ---------------------------------------------------------------------------------------
 
 def _kv(key: str, value: object, comment: str = "") -> str:
@@ -536,8 +948,12 @@ def _campaign_toml(spec: SampleSpec) -> str:
         + "\n[water]\n"
         + _kv("rho", spec.rho, "fresh water [kg/m^3]")
         + "\n[records]\n"
+        + (_kv("raw", "raw/", f"raw {spec.raw.upper()} time-series records, one a run")
+           + _kv("profile", "profile.toml", "the (made-up) facility profile that reads them")
+           if spec.raw else "")
         + _kv("inertia_corrected", False,
-              "runs.csv holds dynamometer readings: captive removes m u r etc.")
+              ("the records hold" if spec.raw else "runs.csv holds")
+              + " dynamometer readings: captive removes m u r etc.")
     )
 
 
@@ -557,6 +973,10 @@ def _truth_json(spec: SampleSpec) -> str:
         "X model": "mmg_cubic X equation (v' = -sin beta)",
         "added_mass": "measured (fluid-force) derivatives: Yr and Xvr include the added mass",
         "scatter": f"{spec.scatter:g} of each force's range (standard deviation)",
+        **({"records": f"raw {spec.raw.upper()} time series of the made-up facility "
+                       f"{RAW_FACILITIES[spec.raw].name} (profile.toml); sample noise AR(1) of "
+                       f"{RAW_NOISE:g} times the run-to-run scatter, correlation time "
+                       f"{RAW_NOISE_TIME:g} s"} if spec.raw else {}),
         "sources": {
             "Yb, Yr, Nb, Nr": "Inoue, Hirano & Kijima 1981 eqs (3-1) and (4-22)",
             "Ybb, Ybr, Yrr, Nrr, Nrrb, Nbbr": "Kijima et al. 1990 regressions mapped onto the "
@@ -571,11 +991,20 @@ def _truth_json(spec: SampleSpec) -> str:
 
 
 def write_campaign(spec: SampleSpec, root: str | Path) -> Path:
-    """Write ``campaign.toml``, ``runs.csv`` and ``truth.json`` of one sample under ``root``."""
+    """Write one sample campaign under ``root``.
+
+    ``campaign.toml``, ``truth.json`` and either ``runs.csv`` or, for a raw campaign, the
+    records in ``raw/`` and their facility profile ``profile.toml``.
+    """
     folder = Path(root) / spec.name
-    runs = synthesise_runs(spec)
-    csv = runs.to_csv(index=False, float_format="%.6g", lineterminator="\n")
-    atomic_write_text(folder / "runs.csv", HEADER.format(seed=spec.seed) + csv)
+    if spec.raw:
+        for name, data in raw_records(spec).items():
+            atomic_write_bytes(folder / "raw" / name, data)
+        atomic_write_text(folder / "profile.toml", RAW_FACILITIES[spec.raw].profile)
+    else:
+        runs = synthesise_runs(spec)
+        csv = runs.to_csv(index=False, float_format="%.6g", lineterminator="\n")
+        atomic_write_text(folder / "runs.csv", HEADER.format(seed=spec.seed) + csv)
     atomic_write_text(folder / "campaign.toml", _campaign_toml(spec))
     atomic_write_text(folder / "truth.json", _truth_json(spec))
     return folder
@@ -584,7 +1013,27 @@ def write_campaign(spec: SampleSpec, root: str | Path) -> Path:
 def _readme(specs: Sequence[SampleSpec]) -> str:
     rows = "\n".join(
         f"| `{s.name}` | {s.ship} | {s.label} | {s.k:.4f} | {s.trim_ratio:+.3f} | {s.C_B:.3f} "
-        f"| {s.mass:g} |" for s in specs)
+        f"| {s.mass:g} | {s.raw.upper() + ' records' if s.raw else 'runs.csv'} |" for s in specs)
+    raw = [s for s in specs if s.raw]
+    raw_section = "" if not raw else (
+        "\nRaw campaigns (" + ", ".join(f"`{s.name}`" for s in raw) + ") have no `runs.csv`: they\n"
+        "hold one raw time-series record a run in `raw/` and the facility profile `profile.toml`\n"
+        "of a made-up tank that reads them (`[records] raw`, `profile` in campaign.toml), so\n"
+        "`load_campaign` reduces them (tare from zero readings, steady window, gauges to X Y N\n"
+        "about midship, drift angle set at a pivot converted to midship):\n\n"
+        "- CSV (`synthetic-kgf-csv`): ';'-separated, 20 Hz, carriage speed in mm/s, drift in deg,\n"
+        "  arm radius in m, a surge gauge reading positive aft and fore and aft sway gauges at\n"
+        "  +-0.8 m, all in kgf; a comment header with run and test; zero segments of 3 s at rest\n"
+        "  at each end; half-cosine speed ramps of 3 s around 16 s of steady running.\n"
+        "- TDMS (`synthetic-labview-balance`, written with npTDMS): 25 Hz, a 3-component balance\n"
+        "  0.25 m forward of midship with y to port (Fy, Mz change sign) and Mz in N mm; the arm\n"
+        "  sets U and the drift angle at that pivot (to 0.1 deg, for the planned midship angle),\n"
+        "  so midship drift angles and r' come out near the planned ones; zero readings in\n"
+        "  separate files `<run>_zero.tdms` and `<run>_post.tdms`; run, test and arm radius as\n"
+        "  group properties.\n\n"
+        "Their records carry the same run-to-run scatter as the reduced campaigns plus correlated\n"
+        "sample noise (AR(1), 0.3 s), gauge zero offsets and small zero drift, and the force that\n"
+        "accelerates the model during the ramps.\n")
     return f"""# Sample campaigns (SYNTHETIC DATA)
 
 **Every campaign here is synthetic: made by a program, not measured in a towing tank.** The
@@ -610,7 +1059,7 @@ these files exactly, that every campaign loads without warnings and fits near it
   model's rigid-body inertia (m u r ...), which `load_campaign` removes.
 - `truth.json`: the coefficients the runs were made from (L*d system; Y', N' in the paper's
   eq (3-2) form with its positive N'_r; X' in the MMG form; measured convention), the formula
-  values they deviate from and the ship's deviation factors.
+  values they deviate from and the ship's deviation factors.{raw_section}
 
 ## How the truth is made
 
@@ -631,8 +1080,8 @@ here: everything in this folder loads and fits cleanly.
 
 ## Campaigns
 
-| campaign | ship | condition | k | tau/d_m | C_B | mass [kg] |
-|---|---|---|---|---|---|---|
+| campaign | ship | condition | k | tau/d_m | C_B | mass [kg] | delivered as |
+|---|---|---|---|---|---|---|---|
 {rows}
 """
 
