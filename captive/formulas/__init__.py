@@ -38,6 +38,9 @@ __all__ = ["FormulaSet", "REGISTRY", "Estimate", "LINEAR_NAMES", "TABLE1_RANGE",
 # Table 1 of Inoue, Hirano & Kijima (1981): the extremes of its ten ships in all conditions.
 TABLE1_RANGE = {"C_B": (0.49, 0.84), "L/B": (4.49, 6.82), "B/d": (2.37, 6.25),
                 "tau/d_m": (0.0, 0.70)}
+# Eq (4-22) was drawn through the trimmed conditions of Tables 1 and 2 (Figs 4.1-4.4: twelve
+# ships, Todd's Series 60 trimmed by the head and by the stern among them).
+INOUE_RANGE = {**TABLE1_RANGE, "tau/d_m": (-0.233, 0.933)}
 # The same hulls, for formulae published for even keel only.
 EVEN_KEEL_RANGE = {**TABLE1_RANGE, "tau/d_m": (0.0, 0.0)}
 
@@ -230,8 +233,9 @@ register(FormulaSet(
     model="inoue1981",
     compute=lambda p: inoue1981.linear_derivatives(p["L"], p["B"], p["d_m"], p["C_B"],
                                                    p.get("trim", 0.0)),
-    valid_range=TABLE1_RANGE,
-    range_source=_TABLE1_NOTE,
+    valid_range=INOUE_RANGE,
+    range_source=_TABLE1_NOTE + " (eqs 2-4, 3-1); trim tau/d_m from Tables 1 and 2 "
+                 "(eq 4-22, Figs 4.1-4.4: -0.233 to 0.933)",
 ))
 
 register(FormulaSet(

@@ -101,6 +101,9 @@ def test_outside_the_range_says_so():
     assert estimate("inoue1981", trimmed).notes == ()
     assert any("tau/d_m = 0.7" in n for n in estimate("clarke1983", trimmed).notes)
     assert any("tau/d_m" in n for n in estimate("yoshimura2012", trimmed).notes)
+    by_head = {**trimmed, "trim": -0.2 * trimmed["d_m"]}  # Series 60 trims of (4-22): -0.233
+    assert not any("tau/d_m" in n for n in estimate("inoue1981", by_head).notes)
+    assert any("tau/d_m = -0.2" in n for n in estimate("kijima1990", by_head).notes)
 
 
 def test_kijima_says_when_it_lacks_the_mass():
