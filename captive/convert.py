@@ -25,7 +25,7 @@ from .errors import FitError
 from .fit import RESPONSE, FitResult, _raise_unidentifiable, check_identifiability, design_matrix
 from .models import ModelForm, Term, get_model
 
-__all__ = ["convert_form", "tested_domain", "to_mmg_added_mass"]
+__all__ = ["convert_form", "domain_grid", "to_mmg_added_mass"]
 
 _PROBE_BETA = np.deg2rad(np.array([-17.0, -9.0, -3.0, 0.0, 2.0, 7.0, 13.0]))
 _PROBE_R = np.array([-0.7, -0.3, 0.0, 0.2, 0.5, 0.9, 0.4])
@@ -112,7 +112,7 @@ def to_mmg_added_mass(result: FitResult, mx_prime: float,
         conventions=dataclasses.replace(result.conventions, added_mass="mmg"))
 
 
-def tested_domain(result: FitResult, n_points: int = 41) -> pd.DataFrame:
+def domain_grid(result: FitResult, n_points: int = 41) -> pd.DataFrame:
     """A grid over the fit's tested (beta, r') domain.
 
     At r' = 0: ``n_points`` drift angles over the OTT runs' range; at each tested r' value:
@@ -140,7 +140,7 @@ def convert_form(result: FitResult, target: str | ModelForm, *,
     target : str or ModelForm
         The form to convert to.
     n_points : int
-        Drift angles per tested r' in the grid (:func:`tested_domain`).
+        Drift angles per tested r' in the grid (:func:`domain_grid`).
 
     Returns
     -------
@@ -162,7 +162,7 @@ def convert_form(result: FitResult, target: str | ModelForm, *,
         When the result has no runs, or the target shares no equation with it.
     """
     form = get_model(target)
-    grid = tested_domain(result, n_points)
+    grid = domain_grid(result, n_points)
     b, r = grid["beta"].to_numpy(), grid["r_prime"].to_numpy()
     src_form = result.form
     source_pred = result.predict(b, r)

@@ -1,0 +1,116 @@
+"""Conventions carried by results; MMG added-mass conversion; conversion between forms."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import captive
+from captive import FitError
+from captive.convert import convert_form, domain_grid, to_mmg_added_mass
+
+from ._synth import TRUTH, make_campaign, run_matrix
+
+MX, MY = 0.022, 0.23          # m'_x, m'_y of a full-form ship, L*d system
+
+
+@pytest.mark.parametrize("options", [{}, {"method": "rlm"}, {"staged": True}])
+def test_every_result_carries_its_conventions(options):
+    result = captive.fit(make_campaign("mmg_cubic", noise=0.002, seed=1), "mmg_cubic",
+                         **options)
+    d = result.to_dict()
+    assert d["model"] == "mmg_cubic"
+    assert d["conventions"]["system"] == "L*d" and d["conventions"]["basis"] == "v"
+    assert d["conventions"]["added_mass"] == "measured"
+    assert d["conventions"]["inertia_removed"].startswith("none")
+    assert d["method"] == options.get("method", "ols")
+    assert d["staged"] == options.get("staged", False)
+    assert (d["robust_norm"] == "huber") == (d["method"] == "rlm")
+
+
+def test_mmg_conversion_shifts_exactly_yr_and_xvr():
+    measured = captive.fit(make_campaign("mmg_cubic", noise=0.002, seed=2), "mmg_cubic")
+    mmg = to_mmg_added_mass(measured, MX, MY)
+    assert mmg.conventions.added_mass == "mmg" and measured.conventions.added_mass == "measured"
+    delta = (mmg.params - measured.params).to_dict()
+    assert delta.pop("Yr") == pytest.approx(MX, abs=1e-15)
+    assert delta.pop("Xvr") == pytest.approx(-MY, abs=1e-15)
+    assert all(v == 0 for v in delta.values())
+    assert_allclose(mmg.coefficients["stderr"], measured.coefficients["stderr"])
+    # the whole curves move by + m'_x r' in Y' and - m'_y v' r' in X'
+    b, r = np.deg2rad([-10.0, 4.0, 9.0]), np.array([0.3, -0.6, 0.5])
+    diff = mmg.predict(b, r).drop(columns=["beta", "r_prime"]) - measured.predict(b, r).drop(
+        columns=["beta", "r_prime"])
+    assert_allclose(diff["Y_prime"], MX * r, atol=1e-15)
+    assert_allclose(diff["X_prime"], -MY * -np.sin(b) * r, atol=1e-15)
+    assert_allclose(diff["N_prime"], 0.0, atol=1e-15)
+    with pytest.raises(FitError, match="already are in the 'mmg'"):
+        to_mmg_added_mass(mmg, MX, MY)
+
+
+def test_mmg_conversion_respects_a_printed_minus_sign():
+    """A form printing '- Yr r'' takes m'_x with the opposite sign on its coefficient."""
+    spec = {"name": "minus", "Y": ["b", "-r'", "b|b|", "b|r'|", "r'|r'|"], "N": ["b", "r'"]}
+    measured = captive.fit(make_campaign("inoue1981", noise=0.002, seed=3), spec)
+    mmg = to_mmg_added_mass(measured, MX)
+    assert mmg["Yr"] - measured["Yr"] == pytest.approx(-MX)
+    assert_allclose(mmg.predict(0.1, 0.4)["Y_prime"] - measured.predict(0.1, 0.4)["Y_prime"],
+                    MX * 0.4)
+
+
+def test_mmg_conversion_needs_the_right_terms():
+    beta_x = {"name": "beta-x", "X": ["1", "b^2", "b r'", "r'^2"], "Y": ["b", "r'"]}
+    measured = captive.fit(make_campaign("mmg_cubic", noise=0.002, seed=4), beta_x)
+    with pytest.raises(FitError, match="no fitted v' r' term"):
+        to_mmg_added_mass(measured, MX, MY)
+    with pytest.raises(FitError, match="give m'_y"):
+        to_mmg_added_mass(measured, MX)
+    ott = [m for m in run_matrix() if m[0] == "OTT"]
+    with pytest.raises(FitError, match="no fitted term in r'"):
+        to_mmg_added_mass(captive.fit(make_campaign(matrix=ott)), MX)
+
+
+def test_converting_to_the_same_form_is_the_identity():
+    result = captive.fit(make_campaign("kijima1990", noise=0.002, seed=5), "kijima1990")
+    same = convert_form(result, "kijima1990")
+    assert_allclose(same.params, result.params, rtol=1e-10)
+    for eq in "YN":
+        assert_allclose(same.covariance[eq], result.covariance[eq], rtol=1e-8, atol=1e-16)
+    assert (same.diagnostics["max_abs_error"] < 1e-12).all()
+
+
+def test_beta_form_to_v_form_refit_reports_its_error():
+    """Noise-free MMG curves refitted in the Kijima (beta, |x| x) form: close, not exact."""
+    source = captive.fit(make_campaign("mmg_cubic"), "mmg_cubic")
+    kij = convert_form(source, "kijima1990")
+    assert kij.model == "kijima1990" and kij.conventions.basis == "beta"
+    assert "refit of mmg_cubic" in kij.method and "largest difference" in kij.notes[-1]
+    rel = kij.diagnostics["relative_error"]
+    assert (rel > 1e-4).all() and (rel < 0.05).all()          # not exact, but within 5 %
+    grid = domain_grid(source)
+    gap = (kij.predict(grid["beta"], grid["r_prime"])["Y_prime"]
+           - source.predict(grid["beta"], grid["r_prime"])["Y_prime"]).abs()
+    assert gap.max() == pytest.approx(kij.diagnostics.at["Y", "max_abs_error"], rel=1e-9)
+    # first order: Y'_b = -Y'_v (DOMAIN.md section 2) -- to a few % over +-20 deg
+    assert kij["Yb"] == pytest.approx(-TRUTH["mmg_cubic"]["Yv"], rel=0.2)
+    with pytest.raises(FitError, match="no runs"):
+        convert_form(kij, "mmg_cubic")                        # a refit has no runs of its own
+
+
+def test_conversion_carries_the_source_uncertainty():
+    source = captive.fit(make_campaign("inoue1981", noise=0.003, seed=6))
+    kij = convert_form(source, "kijima1990")
+    # the shared linear terms keep about the source's uncertainty (within a factor 2)
+    ratio = kij.coefficients.loc[["Yb", "Nb"], "stderr"] / source.coefficients.loc[
+        ["Yb", "Nb"], "stderr"]
+    assert ratio.between(0.5, 2.0).all(), ratio
+    assert (kij.coefficients["ci_low"] < kij.coefficients["value"]).all()
+
+
+def test_ott_only_conversion_leaves_out_the_r_terms():
+    ott = [m for m in run_matrix() if m[0] == "OTT"]
+    source = captive.fit(make_campaign("mmg_cubic", matrix=ott), "mmg_cubic")
+    converted = convert_form(source, "inoue1981")
+    assert set(converted.params.index) == {"Yb", "Ybb", "Nb"}
+    assert set(converted.omitted) == {"Yr", "Ybr", "Yrr", "Nr", "Nrr", "Nrrb", "Nbbr"}
