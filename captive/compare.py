@@ -216,6 +216,8 @@ def force_curves(campaign: Campaign, reference: FitResult,
         non-linear charts are lost).
     """
     domain = curve_domain(campaign, n_beta)
+    if any(reference.form.term(n).r_order > 0 for n in reference.omitted):
+        domain = domain[domain["r_prime"] == 0]       # the fit cannot predict at r' != 0
     b, r = domain["beta"].to_numpy(), domain["r_prime"].to_numpy()
     fitted = reference.predict(b, r)
     parts = []
@@ -254,6 +256,8 @@ def force_curve_rms(campaign: Campaign, reference: FitResult,
     estimates = _estimates(campaign, estimates)
     curves = force_curves(campaign, reference, estimates, n_beta=n_beta)
     runs = campaign.runs
+    if any(reference.form.term(n).r_order > 0 for n in reference.omitted):
+        runs = runs[runs["r_prime"] == 0]
     b, r = runs["beta"].to_numpy(), runs["r_prime"].to_numpy()
     rows = []
     for set_name, est in estimates.items():

@@ -149,6 +149,15 @@ def test_force_curve_rms_ranks_the_true_formula_first(kijima_campaign):
     assert rms.loc[("inoue1981", "Y"), "terms_given"] == "2/5"
 
 
+def test_force_curves_of_a_fit_without_r_terms_stay_at_r_zero(kijima_campaign):
+    from captive.fit import fit
+
+    pure = fit(kijima_campaign, "inoue1981", terms=["Yb", "Ybb", "Nb"])
+    rms = force_curve_rms(kijima_campaign, pure)
+    assert (rms["n_runs"] == len(OTT)).all() and len(rms) == 8
+    assert set(force_curves(kijima_campaign, pure)["r_prime"]) == {0.0}
+
+
 def test_compare_bundles_everything_and_serialises(kijima_campaign):
     cmp = compare(kijima_campaign)
     assert cmp.reference == "inoue1981"
