@@ -140,7 +140,9 @@ def bootstrap(result: FitResult, n_resamples: int = 1000, *, seed: int | None = 
     groups = tests if (stratify or result.staged) else np.zeros(tests.size, dtype=int)
     counts = resample_counts(groups, n_resamples, rng)
 
-    blocks, names, equations = [], [], []
+    blocks: list[np.ndarray] = []
+    names: list[str] = []
+    equations: list[str] = []
     for eq, problem in result.problems.items():
         if problem.p == 0:
             continue

@@ -16,6 +16,7 @@ curves. The coefficients are a linear map of the source's, so their covariance i
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 
 import numpy as np
 import pandas as pd
@@ -39,10 +40,12 @@ def _proportional_to(term: Term, target: np.ndarray, b: np.ndarray, r: np.ndarra
     return k if np.allclose(col, k * target, rtol=1e-12, atol=1e-14) and k != 0 else None
 
 
-def _find(form: ModelForm, equation: str, target: np.ndarray) -> tuple[Term, float] | None:
+def _find(form: ModelForm, equation: str,
+          target: Callable[[np.ndarray, np.ndarray], np.ndarray]) -> tuple[Term, float] | None:
+    """The term of ``equation`` whose regressor is a multiple of ``target``, and the multiple."""
     b, r = np.meshgrid(_PROBE_BETA, _PROBE_R)
     b, r = b.ravel(), r.ravel()
-    values = target(b, r) if callable(target) else target
+    values = target(b, r)
     for t in form.equation_terms(equation):
         k = _proportional_to(t, values, b, r)
         if k is not None:

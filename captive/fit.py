@@ -513,7 +513,8 @@ def _fit_stages(method: str, X: np.ndarray, y: np.ndarray, w: np.ndarray,
         if n_s <= cols.size:
             raise FitError(f"{campaign}: equation {equation} has {cols.size} terms to fit to "
                            f"{n_s} runs; need more runs than terms to estimate the uncertainty")
-        ys = y[rows] - (X[np.ix_(rows, done)] @ params[done] if done else 0.0)
+        done_idx = np.asarray(done, dtype=int)
+        ys = y[rows] - (X[np.ix_(rows, done_idx)] @ params[done_idx] if done else 0.0)
         res = _solve(method, ys, Xs, w[rows], norm)
         ws = np.asarray(res.weights, dtype=float) if method == "rlm" else w[rows]
         if np.ndim(ws) == 0:
@@ -523,14 +524,14 @@ def _fit_stages(method: str, X: np.ndarray, y: np.ndarray, w: np.ndarray,
         if done:
             # frozen earlier-stage terms: theta_s = A^-1 Xs'W (y - Xd theta_d), so
             # d theta_s / d theta_d = -A^-1 Xs'W Xd carries their covariance into this stage
-            Xd = X[np.ix_(rows, done)]
+            Xd = X[np.ix_(rows, done_idx)]
             A = Xs.T @ (ws[:, None] * Xs)
             G = -np.linalg.solve(A, Xs.T @ (ws[:, None] * Xd))
-            c_d = cov[np.ix_(done, done)]
+            c_d = cov[np.ix_(done_idx, done_idx)]
             cov[np.ix_(cols, cols)] = c_s + G @ c_d @ G.T
             cross = G @ c_d
-            cov[np.ix_(cols, done)] = cross
-            cov[np.ix_(done, cols)] = cross.T
+            cov[np.ix_(cols, done_idx)] = cross
+            cov[np.ix_(done_idx, cols)] = cross.T
         else:
             cov[np.ix_(cols, cols)] = c_s
         df[cols] = float(res.df_resid)
@@ -675,6 +676,7 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
             w = w_abs / w_abs.mean()
         else:
             w_abs = w = np.ones(len(runs))
+        stages: tuple[tuple[np.ndarray, np.ndarray], ...]
         if staged:
             stages = (
                 (np.array([j for j, t in enumerate(est) if t.r_order == 0], dtype=int), is_ott),
@@ -687,7 +689,10 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
         else:
             solved = _Solved(np.zeros(0), np.zeros((0, 0)), np.zeros(0), w.copy(),
                              float(np.sqrt(np.mean(y**2))))
-        used = solved.weights > 0 if staged else rows_all
+        used = np.zeros(len(runs), dtype=bool)
+        for cols, rows in stages:
+            if len(cols) or not p:
+                used |= rows
         n_used = int(used.sum())
         resid = y - X @ solved.params
         problem = EquationProblem(equation=eq, names=tuple(t.name for t in est), X=X, y=y,

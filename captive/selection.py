@@ -71,7 +71,7 @@ def power_ladder() -> dict[str, ModelForm]:
     names = {"|b| r'": "abr"}            # b|r'| and |b| r' would both be called "br"
     out = {}
     for label, spec in specs.items():
-        full = {"name": label, "description": f"power ladder: {label}"}
+        full: dict[str, Any] = {"name": label, "description": f"power ladder: {label}"}
         for eq, terms in spec.items():
             full[eq] = [f"{eq}{names[t]} = {t}" if t in names else t for t in terms]
         out[label] = model_from_spec(full)
@@ -204,7 +204,7 @@ def compare_models(campaign: Campaign,
     """
     if method not in ("ols", "wls"):
         raise FitError(f"compare_models: method must be 'ols' or 'wls', not {method!r}")
-    rows = []
+    rows: list[dict[str, Any]] = []
     seen: dict[tuple[str, frozenset[str]], str] = {}
     for label, (form, terms) in _candidates(candidates).items():
         try:
@@ -242,7 +242,8 @@ def compare_models(campaign: Campaign,
         if col not in table:
             table[col] = np.nan
     order = {eq: i for i, eq in enumerate(("X", "Y", "N"))}
-    best_rows, answer = {}, {}
+    best_rows: dict[str, dict[str, Any]] = {}
+    answer: dict[str, str] = {}
     parts = []
     for eq, group in sorted(table.groupby("equation"), key=lambda g: order.get(g[0], 9)):
         group = group.copy()
