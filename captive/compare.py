@@ -682,7 +682,8 @@ def hull_form_regression(table: pd.DataFrame, *, alpha: float = 0.05) -> pd.Data
     """
     rows = []
     for name, (parameter, poly) in KIJIMA_REGRESSIONS.items():
-        sub = table[table["name"] == name]
+        # rows of model form kijima1990 only (other forms' terms of the same name differ)
+        sub = table[(table["name"] == name) & (table["parameter"] == parameter)]
         if sub.empty:
             continue
         line = _line(sub[parameter].to_numpy(float), sub["value"].to_numpy(float), alpha)

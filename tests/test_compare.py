@@ -264,6 +264,9 @@ def test_nonlinear_table_and_kijima_regressions():
         assert reg.at[name, "slope"] == pytest.approx(slope, rel=0.1), name
     assert reg.at["Ybb", "kijima_slope_inside_ci"]
     assert math.isnan(reg.at["Nbbr", "kijima_slope"])          # quadratic in C_B B/L
+    other = nonlinear_derivative_table(fleet, model="inoue1981")
+    assert {"Ybr", "Nrrb"} <= set(other["name"]) and other["kijima1990"].isna().all()
+    assert hull_form_regression(other).empty                    # not Kijima's form
 
 
 def test_trim_ratios_against_eq_4_22():
