@@ -146,7 +146,7 @@ TABLE2: tuple[tuple[str, float, float, float, float, float, float, float | None]
 
 #: Campaigns delivered as raw time-series records instead of reduced runs, and their format:
 #: the ballast-trimmed oil tanker C and cargo ship H of the paper's Figs 4.24 and 4.25.
-RAW_CAMPAIGNS: dict[str, str] = {}   # PENDING: {"C-ballast-trim": "csv", "H-ballast-trim": "tdms"}
+RAW_CAMPAIGNS = {"C-ballast-trim": "csv", "H-ballast-trim": "tdms"}
 
 _CONDITION_WORDS = {"full": "full load, even keel", "half": "half load, even keel",
                     "ballast": "ballast, even keel",
@@ -822,7 +822,7 @@ def _raw_csv_records(spec: SampleSpec, facility: RawFacility) -> dict[str, bytes
         physical = {"Fx": -rec["X"] / G0,  # type: ignore[operator]
                     "FyF": (rec["Y"] + rec["N"] / _CSV_GAUGE_X) / 2 / G0,  # type: ignore[operator]
                     "FyA": (rec["Y"] - rec["N"] / _CSV_GAUGE_X) / 2 / G0}  # type: ignore[operator]
-        drift = {g: float(0.0015 * rng.standard_normal()) for g in gauges}   # post - pre [kgf]
+        drift = {g: float(0.0003 * rng.standard_normal()) for g in gauges}   # post - pre [kgf]
         frac = time / time[-1]  # type: ignore[index,operator]
         columns = {"Time": time,
                    "Vcarr": np.round(np.asarray(rec["speed"]) * 1000.0, 1),

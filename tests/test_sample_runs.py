@@ -89,13 +89,21 @@ def test_every_file_says_synthetic():
     assert "SYNTHETIC" in (SAMPLES / "README.md").read_text().splitlines()[0]
     for name in SPECS:
         folder = SAMPLES / name
-        assert "SYNTHETIC" in (folder / "runs.csv").read_text().splitlines()[0], name
+        runs = folder / "raw" if SPECS[name].raw else folder / "runs.csv"
+        for path in (sorted(runs.glob("*.csv")) if runs.is_dir() else [runs]):
+            assert "SYNTHETIC" in path.read_text().splitlines()[0], path
         toml = (folder / "campaign.toml").read_text()
         assert "SYNTHETIC" in toml.splitlines()[0], name
         assert "SYNTHETIC" in json.loads((folder / "truth.json").read_text())["note"], name
     for path in SAMPLES.rglob("*"):
-        if path.is_file():
-            assert "SYNTHETIC" in path.read_text(errors="replace")[:400], path
+        if path.is_file() and path.suffix != ".tdms":
+            assert "SYNTHETIC" in path.read_text()[:400], path
+    from nptdms import TdmsFile
+
+    tdms = sorted(SAMPLES.rglob("*.tdms"))
+    assert tdms
+    for path in tdms:
+        assert "SYNTHETIC" in TdmsFile.read_metadata(path).properties["description"], path
 
 
 def test_missing_x_g_of_table_2_is_documented():
@@ -163,6 +171,38 @@ def test_trim_by_the_stern_shows_as_in_eq_4_22(linear):
     mean_se = np.sqrt(np.sum(np.square(se))) / len(se)
     assert np.mean(ratios) > 1 + 4 * mean_se, (np.mean(ratios), mean_se)
     assert abs(np.mean(ratios) - np.mean(expected)) < 4 * mean_se
+
+
+def test_raw_campaigns_come_as_csv_and_tdms_records_with_a_profile():
+    kinds = {name: spec.raw for name, spec in SPECS.items() if spec.raw}
+    assert sorted(kinds.values()) == ["csv", "tdms"]
+    for name, kind in kinds.items():
+        folder = SAMPLES / name
+        assert not (folder / "runs.csv").exists() and (folder / "profile.toml").is_file()
+        records = sorted((folder / "raw").glob(f"*.{kind}"))
+        n_files = len(sample_data.test_matrix()) * (3 if kind == "tdms" else 1)  # + zero files
+        assert len(records) == n_files, name
+        toml = (folder / "campaign.toml").read_text()
+        assert 'raw = "raw/"' in toml and 'profile = "profile.toml"' in toml
+
+
+def test_raw_reduction_recovers_the_planted_kinematics(fits):
+    """Tare, window and the pivot-to-midship drift angle give back the generator's runs."""
+    for name, spec in SPECS.items():
+        if not spec.raw:
+            continue
+        planted = sample_data.raw_runs(spec, sample_data.RAW_FACILITIES[spec.raw])
+        runs = fits[name][0].runs
+        assert len(runs) == len(planted)
+        beta = np.deg2rad(runs["beta_deg"].to_numpy())
+        # the speed channel's sample noise (0.5 mm/s) leaves ~1e-4 m/s in the window mean
+        assert np.allclose(runs["U"], planted["U"], atol=5e-4), name
+        assert np.allclose(beta, planted["beta"], atol=np.deg2rad(0.01)), name
+        assert np.allclose(runs["r_prime"], planted["r_prime"], rtol=2e-3, atol=1e-9), name
+        # readings: within a few run-to-run scatters (sample noise and zero errors on top)
+        for eq in ("X", "Y", "N"):
+            scatter = planted.attrs["scatter"][eq]
+            assert np.max(np.abs(runs[eq].to_numpy() - planted[eq].to_numpy())) < 4 * scatter
 
 
 # --- deliberately faulty campaigns (documentation of errors) ---------------------------------
