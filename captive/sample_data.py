@@ -19,8 +19,11 @@ Truth coefficients (written to ``truth.json`` beside each campaign) mimic real h
 
 The readings are the forces of those coefficients at each run's speed, with the rigid-body inertia
 a dynamometer sees in a steady turn added back, and Gaussian scatter of 1-2.5 % of each force's
-range (DOMAIN.md section 7). Everything is seeded: ``python -m captive.sample_data sample_runs``
-regenerates the folder byte for byte (with the same numpy).
+range (DOMAIN.md section 7). Most campaigns are delivered reduced (``runs.csv``); those of
+:data:`RAW_CAMPAIGNS` as raw time-series records (CSV, TDMS) of a made-up facility, with its
+profile, so that :func:`captive.load_campaign` reduces them (:func:`raw_records`). Everything is
+seeded: ``python -m captive.sample_data sample_runs`` regenerates the folder byte for byte (with
+the same numpy and npTDMS).
 
 The particulars are transcribed below from the paper's Tables 1 and 2 (not read from any file), with
 the two corrections of the transcription's README: ship F at full load has k = 2 d_m / L = 0.104
@@ -37,6 +40,7 @@ import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -47,9 +51,11 @@ from .formulas.inoue1981 import linear_derivatives
 from .inertia import rigid_body_inertia
 from .models import MODELS
 
-__all__ = ["SampleSpec", "SAMPLES", "SEED", "TABLE1", "TABLE2", "kijima_nonlinear",
-           "main", "ship_deviation", "surge_coefficients", "synthesise_runs", "test_matrix",
-           "truth_coefficients", "write_all", "write_campaign"]
+__all__ = ["RAW_CAMPAIGNS", "RAW_FACILITIES", "RawFacility", "SampleSpec", "SAMPLES", "SEED",
+           "TABLE1", "TABLE2", "formula_coefficients", "kijima_nonlinear", "main",
+           "nominal_speed", "raw_records", "raw_runs", "ship_deviation", "surge_coefficients",
+           "synthesise_runs", "test_matrix", "truth_coefficients", "truth_forces", "write_all",
+           "write_campaign"]
 
 SEED = 20261212             # the root of every random number below
 GRAVITY = 9.81              # [m/s^2]
@@ -780,9 +786,20 @@ def _ar1(rng: np.random.Generator, n: int, sd: float, dt: float) -> np.ndarray:
     return out
 
 
+class _Series(NamedTuple):
+    """One raw record before the tank's units, signs and zero offsets: SI, captive's axes."""
+
+    time: np.ndarray        # [s]
+    speed: np.ndarray       # carriage speed at the pivot [m/s]
+    X: np.ndarray           # readings about midship [N, N, N m]
+    Y: np.ndarray
+    N: np.ndarray
+    run: Any                # the run's row of raw_runs()
+
+
 def _gauge_series(spec: SampleSpec, facility: RawFacility, runs: pd.DataFrame
-                  ) -> list[dict[str, object]]:
-    """Per run: time, speed, and each gauge's physical reading (tank axes, before zero)."""
+                  ) -> list[_Series]:
+    """Per run: time, speed and the readings X, Y, N as time series (before zero offsets)."""
     time, shape, rate = _speed_profile(facility)
     dt = 1.0 / facility.sample_rate
     rng = np.random.default_rng([spec.seed, 3])
@@ -796,8 +813,7 @@ def _gauge_series(spec: SampleSpec, facility: RawFacility, runs: pd.DataFrame
         quiet = 0.3 + 0.7 * shape                         # less noise at rest than under way
         noise = {eq: quiet * _ar1(rng, n, sd[eq], dt) for eq in ("X", "Y", "N")}
         speed = row.U_set * shape + 0.0005 * shape * rng.standard_normal(n)
-        out.append({"time": time, "speed": speed, "X": X + noise["X"], "Y": Y + noise["Y"],
-                    "N": N + noise["N"], "run": row})
+        out.append(_Series(time, speed, X + noise["X"], Y + noise["Y"], N + noise["N"], row))
     return out
 
 
@@ -815,17 +831,16 @@ def _raw_csv_records(spec: SampleSpec, facility: RawFacility) -> dict[str, bytes
     offsets = _zero_offsets(rng, gauges, {"Fx": 0.05, "FyF": 0.08, "FyA": 0.08})    # [kgf]
     files = {}
     for number, rec in enumerate(series, start=101):
-        row = rec["run"]
-        time = rec["time"]
-        n = time.size  # type: ignore[union-attr]
+        row, time = rec.run, rec.time
+        n = time.size
         # gauges in kgf; surge reads positive aft (sign -1); fore/aft sway split of Y and N
-        physical = {"Fx": -rec["X"] / G0,  # type: ignore[operator]
-                    "FyF": (rec["Y"] + rec["N"] / _CSV_GAUGE_X) / 2 / G0,  # type: ignore[operator]
-                    "FyA": (rec["Y"] - rec["N"] / _CSV_GAUGE_X) / 2 / G0}  # type: ignore[operator]
+        physical = {"Fx": -rec.X / G0,
+                    "FyF": (rec.Y + rec.N / _CSV_GAUGE_X) / 2 / G0,
+                    "FyA": (rec.Y - rec.N / _CSV_GAUGE_X) / 2 / G0}
         drift = {g: float(0.0003 * rng.standard_normal()) for g in gauges}   # post - pre [kgf]
-        frac = time / time[-1]  # type: ignore[index,operator]
+        frac = time / time[-1]
         columns = {"Time": time,
-                   "Vcarr": np.round(np.asarray(rec["speed"]) * 1000.0, 1),
+                   "Vcarr": np.round(rec.speed * 1000.0, 1),
                    "Drift": np.full(n, row.beta_set_deg, dtype=float),
                    "Rarm": np.full(n, row.R_set, dtype=float)}
         for g in gauges:
@@ -877,18 +892,18 @@ def _raw_tdms_records(spec: SampleSpec, facility: RawFacility) -> dict[str, byte
     n_zero = round(3.0 / dt)
     files = {}
     for number, rec in enumerate(series, start=1):
-        row = rec["run"]
+        row = rec.run
         run_id = f"R{number:03d}"
-        n = np.asarray(rec["time"]).size
-        Y, N = np.asarray(rec["Y"]), np.asarray(rec["N"])
-        physical = {"Fx": np.asarray(rec["X"]),
+        n = rec.time.size
+        Y, N = rec.Y, rec.N
+        physical = {"Fx": rec.X,
                     "Fy": -Y,                                        # balance y to port
                     "Mz": -(N - _TDMS_BALANCE_X * Y) * 1000.0}       # N mm about the balance
-        drift = {g: float(0.0005 * sd_zero[g] / 0.01 * rng.standard_normal()) for g in gauges}
+        drift = {g: float(0.05 * sd_zero[g] * rng.standard_normal()) for g in gauges}
         props: dict[str, object] = {"Run": run_id, "Test": row.test, "Model": spec.name}
         if row.test == "RAT":
             props["Arm Radius"] = float(row.R_set)
-        record = {"Carriage Speed": np.round(np.asarray(rec["speed"]), 5),
+        record = {"Carriage Speed": np.round(rec.speed, 5),
                   "Drift Angle": np.full(n, float(np.deg2rad(row.beta_set_deg)))}
         for g in gauges:
             record[g] = np.round(physical[g] + offsets[g] + 0.5 * drift[g], 4)
