@@ -52,11 +52,26 @@ def analyse(campaign: Campaign, model: str = "inoue1981", **fit_options: Any) ->
         notes.append(f"{name} left out: {why}")
     for est in formulas.values():
         notes.extend(f"formula set {est.formula_set}: {n}" for n in est.notes)
-    tables.update(_comparison_tables(campaign, result))
+    tables.update(_comparison_tables(campaign, result, formulas))
     return CampaignAnalysis(campaign=campaign, result=result, formulas=formulas, tables=tables,
                             notes=tuple(notes))
 
 
-def _comparison_tables(campaign: Campaign, result: FitResult) -> dict[str, pd.DataFrame]:
-    """The formula comparison and stability tables (captive.compare, captive.stability)."""
-    return {}
+def _comparison_tables(campaign: Campaign, result: FitResult,
+                       formulas: Mapping[str, Estimate]) -> dict[str, pd.DataFrame]:
+    """The formula comparison and course-stability tables of the one fit made.
+
+    Coefficients are compared only with formula sets of the fit's model form and conventions;
+    force curves with every set (:mod:`captive.compare`); C and the levers from the fit and from
+    every set (:mod:`captive.stability`).
+    """
+    from .compare import coefficient_table, force_curve_rms
+    from .stability import course_stability
+
+    fits = {result.model: result}
+    drop = ["campaign"]
+    return {
+        "coefficient_comparison": coefficient_table(campaign, fits, formulas).drop(columns=drop),
+        "force_curves": force_curve_rms(campaign, result, formulas).drop(columns=drop),
+        "course_stability": course_stability(campaign, fits, formulas).drop(columns=drop),
+    }

@@ -250,7 +250,8 @@ def refit(root: str | Path, out: str | Path, *, model: str = "inoue1981",
     total = len(jobs_list)
     own_pool = None
     if executor is None and jobs > 1 and total > 1:
-        own_pool = executor = ProcessPoolExecutor(max_workers=jobs)
+        own_pool = executor = ProcessPoolExecutor(max_workers=min(jobs, total),
+                                                  initializer=_worker_init)
     try:
         if executor is None:
             for job in jobs_list:
@@ -282,6 +283,23 @@ def refit(root: str | Path, out: str | Path, *, model: str = "inoue1981",
     shutil.rmtree(tmp, ignore_errors=True)
     return RefitSummary(outcomes=tuple(outcomes), coefficients=coefficients, failures=failures,
                         files=tuple(files), seconds=time.perf_counter() - start)
+
+
+def _worker_init() -> None:
+    """Let a pool worker die with the refit that started it (Linux), not run on as an orphan."""
+    import signal
+    import sys
+
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)    # not the parent's handler, if it has one
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        try:
+            libc = ctypes.CDLL("libc.so.6", use_errno=True)
+            libc.prctl(1, signal.SIGTERM)            # PR_SET_PDEATHSIG
+        except OSError:
+            pass
+    signal.signal(signal.SIGINT, signal.SIG_IGN)     # Ctrl-C: the parent stops the pool
 
 
 def _batch_tables(outcomes: Sequence[CampaignOutcome]) -> tuple[pd.DataFrame, pd.DataFrame]:
