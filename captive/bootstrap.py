@@ -55,6 +55,14 @@ class BootstrapResult:
     coefficients: pd.DataFrame
     samples: pd.DataFrame = field(repr=False)
 
+    def _repr_html_(self) -> str:
+        import html
+
+        head = html.escape(f"{self.campaign}: {self.model} ({self.method}), bootstrap over runs, "
+                           f"{self.n_resamples} resamples ({self.n_failed} failed), "
+                           f"{100 * (1 - self.alpha):g} % percentile intervals")
+        return f"<p>{head}</p>" + self.coefficients.to_html(float_format="{:.5g}".format)
+
     def to_dict(self) -> dict[str, Any]:
         """Plain values (``json.dumps`` works on it); the samples are left out."""
         coefs = {str(n): {c: float(row[c]) for c in ("value", "stderr", "ci_low", "ci_high",

@@ -173,7 +173,8 @@ def convert_form(result: FitResult, target: str | ModelForm, *,
     if not eqs:
         raise FitError(f"{result.campaign}: {form.name} shares no equation with the fitted "
                        f"{result.model} ({', '.join(result.diagnostics.index)})")
-    omitted: dict[str, str] = {}
+    omitted: dict[str, str] = {t.name: f"the source fit ({result.model}) has no {t.equation} "
+                               "equation" for t in form.terms if t.equation not in eqs}
     chosen = [t.name for t in form.terms if t.equation in eqs]
     if not np.any(r != 0):
         for t in form.terms:

@@ -118,6 +118,14 @@ class ModelComparison:
                          for eq, row in self.best.iterrows()},
                 "answer": dict(self.answer)}
 
+    def _repr_html_(self) -> str:
+        import html
+
+        answer = "".join(f"<li>{html.escape(a)}</li>" for a in self.answer.values())
+        return (f"<p>{html.escape(self.campaign)}: {self.method.upper()} fits compared</p>"
+                + self.table.to_html(index=False, float_format="{:.4g}".format, na_rep="")
+                + f"<ul>{answer}</ul>")
+
     def summary(self) -> str:
         """A plain-text table per equation and the answer."""
         lines = [f"{self.campaign}: candidates compared by {self.method.upper()} fits "

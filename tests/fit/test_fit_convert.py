@@ -114,3 +114,11 @@ def test_ott_only_conversion_leaves_out_the_r_terms():
     converted = convert_form(source, "inoue1981")
     assert set(converted.params.index) == {"Yb", "Ybb", "Nb"}
     assert set(converted.omitted) == {"Yr", "Ybr", "Yrr", "Nr", "Nrr", "Nrrb", "Nbbr"}
+
+
+def test_a_target_equation_the_source_lacks_is_listed_as_omitted():
+    source = captive.fit(make_campaign("inoue1981"))
+    converted = convert_form(source, "mmg_cubic")
+    assert set(converted.diagnostics.index) == {"Y", "N"}
+    assert {"X0", "Xvv", "Xvr", "Xrr", "Xvvvv"} <= set(converted.omitted)
+    assert "no X equation" in converted.omitted["X0"]

@@ -1,0 +1,69 @@
+"""The batched least-squares engine against plain lstsq on explicitly repeated runs."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+
+from captive._lsq import EquationProblem, batched_estimates
+
+RNG = np.random.default_rng(0)
+N_OTT, N_RAT = 12, 20
+BETA = np.concatenate([RNG.uniform(-0.35, 0.35, N_OTT), RNG.uniform(-0.2, 0.2, N_RAT)])
+R = np.concatenate([np.zeros(N_OTT), RNG.choice([-1, 1], N_RAT) * RNG.uniform(0.2, 0.8, N_RAT)])
+X = np.column_stack([BETA, BETA * np.abs(BETA), R, R * np.abs(R), BETA**2 * R])
+Y = X @ [0.4, 1.1, 0.08, 0.04, -0.4] + 0.003 * RNG.standard_normal(BETA.size)
+W = RNG.uniform(0.5, 2.0, BETA.size)
+OTT = R == 0
+
+
+def _joint() -> EquationProblem:
+    return EquationProblem("Y", tuple("abcde"), X, Y, W, ((np.arange(5), np.ones(Y.size, bool)),))
+
+
+def _staged() -> EquationProblem:
+    return EquationProblem("Y", tuple("abcde"), X, Y, W,
+                           ((np.array([0, 1]), OTT), (np.array([2, 3, 4]), ~OTT)))
+
+
+def _wls(rows: np.ndarray, cols: list[int], y: np.ndarray) -> np.ndarray:
+    sw = np.sqrt(W[rows])
+    return np.linalg.lstsq(X[np.ix_(rows, cols)] * sw[:, None], y[rows] * sw, rcond=None)[0]
+
+
+counts_strategy = st.lists(st.integers(0, 3), min_size=Y.size, max_size=Y.size)
+
+
+@settings(max_examples=40, deadline=None)
+@given(counts_strategy)
+def test_joint_estimates_equal_lstsq_on_repeated_runs(counts):
+    c = np.array(counts)
+    rows = np.repeat(np.arange(Y.size), c)
+    theta = batched_estimates(_joint(), c[None, :])[0]
+    design = X[rows]
+    if design.shape[0] < 5 or np.linalg.matrix_rank(design) < 5:
+        assert np.isnan(theta).all()            # a singular resample is a failure, not numbers
+        return
+    assume(np.linalg.cond(design) < 1e5)        # between the two, the verdict is a tolerance
+    assert_allclose(theta, _wls(rows, [0, 1, 2, 3, 4], Y), rtol=1e-7, atol=1e-10)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.integers(1, 3), min_size=Y.size, max_size=Y.size))
+def test_staged_estimates_equal_two_lstsq_stages(counts):
+    c = np.array(counts)
+    rows = np.repeat(np.arange(Y.size), c)
+    theta = batched_estimates(_staged(), c[None, :])[0]
+    ott, rat = rows[OTT[rows]], rows[~OTT[rows]]
+    first = _wls(ott, [0, 1], Y)
+    second = _wls(rat, [2, 3, 4], Y - X[:, :2] @ first)
+    assert_allclose(theta, np.concatenate([first, second]), rtol=1e-7, atol=1e-10)
+
+
+def test_a_resample_without_rat_runs_fails_cleanly():
+    c = np.ones(Y.size)
+    c[~OTT] = 0
+    theta = batched_estimates(_joint(), np.vstack([c, np.ones(Y.size)]))
+    assert np.isnan(theta[0]).all() and np.isfinite(theta[1]).all()
