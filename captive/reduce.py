@@ -187,41 +187,57 @@ def window_statistics(series: Mapping[str, np.ndarray], window: Window,
     The standard error is ``std / sqrt(n_eff)`` with :func:`effective_sample_size`.
     A constant quantity (a header value) has std 0 and standard error 0.
     """
-    names, varying = [], []
-    rows: dict[str, dict[str, Any]] = {}
     sl = slice(window.first, window.stop)
     n = window.n_samples
-    for name, values in series.items():
-        values = np.asarray(values, dtype=float)
-        unit = (units or {}).get(name, "")
+    names = list(series)
+    mean = np.empty(len(names))
+    std = np.zeros(len(names))
+    n_eff = np.full(len(names), float(n))
+    varying: list[int] = []
+    for i, name in enumerate(names):
+        values = np.asarray(series[name], dtype=float)
         if values.size == 1:
-            rows[name] = {"mean": float(values[0]), "std": 0.0, "sem": 0.0, "n": n,
-                          "n_eff": float(n), "unit": unit}
+            mean[i] = values[0]
             continue
-        names.append(name)
-        varying.append(values[sl])
-        rows[name] = {"unit": unit}
-    if varying:
-        block = np.vstack(varying)
-        mean = block.mean(axis=1)
-        std = block.std(axis=1, ddof=1) if n > 1 else np.zeros(len(names))
-        n_eff = effective_sample_size(block)
-        for i, name in enumerate(names):
-            rows[name].update({"mean": float(mean[i]), "std": float(std[i]),
-                               "sem": float(std[i] / math.sqrt(n_eff[i])), "n": n,
-                               "n_eff": float(n_eff[i])})
-    table = pd.DataFrame.from_dict(rows, orient="index")
-    return table[["mean", "std", "sem", "n", "n_eff", "unit"]]
+        window_values = values[sl]
+        if window_values.max() == window_values.min():      # constant: no rounding noise
+            mean[i] = window_values[0]
+            continue
+        mean[i] = window_values.mean()
+        std[i] = window_values.std(ddof=1) if n > 1 else 0.0
+        varying.append(i)
+    # one FFT for all varying series, each distinct series once (X is the surge gauge...)
+    distinct: list[int] = []
+    same_as: dict[int, int] = {}
+    for i in varying:
+        a = np.asarray(series[names[i]])
+        for j in distinct:
+            b = np.asarray(series[names[j]])
+            if a is b or (mean[i] == mean[j] and std[i] == std[j]
+                          and np.array_equal(a[sl], b[sl])):
+                same_as[i] = j
+                break
+        else:
+            distinct.append(i)
+    if distinct:
+        block = np.vstack([np.asarray(series[names[i]], dtype=float)[sl] for i in distinct])
+        n_eff[distinct] = effective_sample_size(block)
+        for i, j in same_as.items():
+            n_eff[i] = n_eff[j]
+    return pd.DataFrame({"mean": mean, "std": std, "sem": std / np.sqrt(n_eff), "n": n,
+                         "n_eff": n_eff, "unit": [(units or {}).get(k, "") for k in names]},
+                        index=names)
 
 
 # --- the steady window ----------------------------------------------------------------------------
 
 def _moving_average(values: np.ndarray, k: int) -> np.ndarray:
+    """Centred moving average over k samples, the ends padded with the end values."""
     if k <= 1:
         return values
-    kernel = np.ones(k) / k
-    padded = np.pad(values, (k // 2, k - 1 - k // 2), mode="edge")
-    return np.convolve(padded, kernel, mode="valid")
+    padded = np.pad(values, (k // 2 + 1, k - 1 - k // 2), mode="edge")
+    total = np.cumsum(padded)
+    return (total[k:] - total[:-k]) / k
 
 
 def _longest_run(mask: np.ndarray) -> tuple[int, int]:
@@ -344,7 +360,7 @@ def reduce_record(record: RawRecord, profile: str | Path | Profile | None = None
         profile = record.profile or None
     prof = load_profile(profile)
     src = record.path
-    steps: list[str] = [f"read {src}: {record.n_samples} samples, {record.sample_rate:.6g} Hz, "
+    steps: list[str] = [f"read {src}: {record.n_samples} samples, "
                         f"{record.time[-1] - record.time[0]:.6g} s; profile {prof.name}"]
     flags: list[Flag] = []
     win, qual = prof.window, prof.quality
@@ -352,7 +368,8 @@ def reduce_record(record: RawRecord, profile: str | Path | Profile | None = None
         raise RecordError(f"{src}: channel speed: the record has no carriage speed (profile "
                           f"{prof.path} maps {', '.join(record.channels) or 'nothing'})")
     time = record.time
-    fs = record.sample_rate
+    fs = float(1.0 / np.median(np.diff(time)))
+    steps[0] += f"; {fs:.6g} Hz"
 
     # 1. tare and calibration, in SI
     zero_values = record.zero.values if record.zero is not None else {}
@@ -552,10 +569,13 @@ def _kinematics(record: RawRecord, si: Mapping[str, np.ndarray], shape: tuple[in
     else:
         test = "RAT" if declared == "RAT" or np.any(np.asarray(r) != 0) else "OTT"
     x_p = float(record.geometry.get("x_pivot", 0.0))
-    u, v_p = velocities(speed_p, beta_p)
-    v = v_p - x_p * r
-    speed = np.hypot(u, v)
-    beta = drift_angle(u, v)
+    if test == "OTT":               # r = 0: every point of the hull moves alike
+        speed, beta = speed_p, beta_p
+    else:
+        u, v_p = velocities(speed_p, beta_p)
+        v = v_p - x_p * r
+        speed = np.hypot(u, v)
+        beta = drift_angle(u, v)
     if test == "RAT" and x_p != 0:
         steps.append(f"kinematics: drift angle set at the pivot x = {x_p:g} m: u = U cos(beta), "
                      "v_mid = -U sin(beta) - x_pivot r, beta_mid = atan(-v_mid/u), U_mid = "
@@ -580,7 +600,8 @@ def _quality(record: RawRecord, prof: Profile, window: Window, speed: np.ndarray
     mean = float(np.mean(w_speed))
     tol = qual["speed_tolerance"] * abs(mean)
     spread = float(np.std(w_speed))
-    slope = float(np.polyfit(w_time - w_time[0], w_speed, 1)[0]) if w_time.size > 2 else 0.0
+    dt = w_time - w_time.mean()
+    slope = float(dt @ (w_speed - mean) / (dt @ dt)) if w_time.size > 2 else 0.0
     change = abs(slope) * window.duration
     if spread > tol or change > tol:
         flags.append(Flag("speed_not_steady", "speed",

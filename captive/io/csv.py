@@ -135,15 +135,22 @@ def read_csv_sheet(path: str | Path, profile: Profile, wanted: set[str] | None =
         for name, unit in zip(names, unit_cells, strict=True):
             units[name] = unit
         skip += 1
+    # all columns are parsed: pandas' C parser is slower with a subset (usecols) than without
     usecols = names if wanted is None else [n for n in names if n in wanted]
     sep = r"\s+" if delimiter is None else delimiter
-    kwargs: dict[str, Any] = dict(sep=sep, header=None, names=names, usecols=usecols,
-                                  skiprows=skip, decimal=fmt.get("decimal", "."),
-                                  encoding=encoding, skip_blank_lines=True, engine="c")
+    kwargs: dict[str, Any] = dict(sep=sep, header=None, names=names, skiprows=skip,
+                                  decimal=fmt.get("decimal", "."), encoding=encoding,
+                                  skip_blank_lines=True, engine="c")
     try:
-        frame = pd.read_csv(path, dtype=np.float64, **kwargs)
+        try:
+            frame = pd.read_csv(path, dtype=np.float64, **kwargs)
+        except (ValueError, pd.errors.ParserError):
+            if len(usecols) == len(names):
+                raise
+            # a column we do not need may hold text: parse only the ones we need
+            frame = pd.read_csv(path, dtype=np.float64, usecols=usecols, **kwargs)
     except pd.errors.EmptyDataError:
-        frame = pd.DataFrame({n: np.empty(0) for n in usecols})
+        frame = pd.DataFrame({n: np.empty(0) for n in names})
     except (ValueError, pd.errors.ParserError) as exc:
         _explain(path, kwargs, usecols, exc)
         raise  # pragma: no cover - _explain always raises
@@ -159,6 +166,8 @@ def read_csv_sheet(path: str | Path, profile: Profile, wanted: set[str] | None =
 def _explain(path: Path, kwargs: dict[str, Any], usecols: list[str], exc: Exception) -> None:
     """Find the cell that did not parse as a number and raise a RecordError naming it."""
     first_data_line = kwargs["skiprows"] + 1
+    if len(usecols) < len(kwargs["names"]):
+        kwargs = {**kwargs, "usecols": usecols}
     try:
         text = pd.read_csv(path, dtype=str, keep_default_na=False, **kwargs)
     except (ValueError, pd.errors.ParserError) as exc2:

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import RecordError
-from ._stats import standard_error
+from ._stats import standard_error, standard_errors
 from .profile import ChannelSpec, Profile
 from .units import KIND_SI, normalise_unit, si_factor, unit_kind
 
@@ -445,7 +445,8 @@ def _segment_zero(path: str, tared: dict[str, Channel], mask: np.ndarray, where:
     if n == 0:
         raise RecordError(f"{path}: zero segment ({where}) holds no samples")
     values = {name: float(ch.values[mask].mean()) for name, ch in tared.items()}
-    sems = {name: standard_error(ch.values[mask]) for name, ch in tared.items()}
+    sems = dict(zip(tared, standard_errors([ch.values[mask] for ch in tared.values()]),
+                    strict=True))
     return Zero(kind="segment", where=f"{where} ({n} samples)", values=values, n_samples=n,
                 sems=sems)
 
