@@ -16,7 +16,8 @@ from conftest import REPO
 
 import captive
 from captive import sample_data
-from captive.errors import CampaignError, CampaignWarning, IdentifiabilityError
+from captive.errors import CampaignError, CampaignWarning, IdentifiabilityError, RecordError
+from captive.io import RecordWarning
 
 SAMPLES = REPO / "sample_runs"
 FAULTY = REPO / "tests" / "data" / "faulty"
@@ -213,6 +214,8 @@ FAULTY_EXPECTED = {
     "ott-run-with-yaw-rate": (CampaignError, "in an OTT run"),
     "rat-at-zero-drift-only": (IdentifiabilityError, "Ybr"),
     "rat-without-mass": (CampaignError, "mass is not given"),
+    "raw-missing-zero-file": (RecordError, "zero file R003_zero.tdms not found"),
+    "raw-zero-drift": (RecordWarning, "run 105: zero_drift"),
     "semicolon-decimal-comma": (CampaignError, "runs.csv"),
     "trim-in-mm": (CampaignError, "out of the water"),
 }
