@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from ._lsq import batched_estimates
+from .conventions import Conventions
 from .errors import FitError
 from .fit import FitResult
 
@@ -43,6 +44,8 @@ class BootstrapResult:
         ``bias`` (mean over resamples less the full-sample estimate), ``equation``.
     samples : pandas.DataFrame
         One row per successful resample, one column per estimated coefficient.
+    conventions : Conventions or None
+        Those of the fit resampled.
     """
 
     campaign: str
@@ -54,6 +57,7 @@ class BootstrapResult:
     stratified: bool
     coefficients: pd.DataFrame
     samples: pd.DataFrame = field(repr=False)
+    conventions: Conventions | None = None
 
     def _repr_html_(self) -> str:
         import html
@@ -71,6 +75,7 @@ class BootstrapResult:
         return {"campaign": self.campaign, "model": self.model, "method": self.method,
                 "n_resamples": self.n_resamples, "n_failed": self.n_failed,
                 "confidence": 1.0 - self.alpha, "stratified": self.stratified,
+                "conventions": self.conventions.to_dict() if self.conventions else None,
                 "coefficients": coefs}
 
 
@@ -175,4 +180,5 @@ def bootstrap(result: FitResult, n_resamples: int = 1000, *, seed: int | None = 
     return BootstrapResult(campaign=result.campaign, model=result.model, method=result.method,
                            n_resamples=n_resamples, n_failed=n_failed, alpha=level,
                            stratified=bool(stratify or result.staged),
-                           coefficients=coefficients, samples=samples)
+                           coefficients=coefficients, samples=samples,
+                           conventions=result.conventions)

@@ -31,6 +31,7 @@ import numpy as np
 import pandas as pd
 
 from .campaign import Campaign
+from .conventions import Conventions
 from .errors import FitError, IdentifiabilityError
 from .fit import fit
 from .models import MODELS, ModelForm, get_model, model_from_spec
@@ -97,6 +98,8 @@ class ModelComparison:
         Index: equation; columns ``aic, bic, loo_rmse``: the winning candidate of each.
     answer : dict of str
         Per equation, in words: which powers the criteria prefer.
+    conventions : Conventions or None
+        Of the campaign's non-dimensional forces (every candidate's response).
     """
 
     campaign: str
@@ -104,6 +107,7 @@ class ModelComparison:
     table: pd.DataFrame
     best: pd.DataFrame
     answer: dict[str, str] = field(default_factory=dict)
+    conventions: Conventions | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain values (``json.dumps`` works on it)."""
@@ -116,7 +120,8 @@ class ModelComparison:
         return {"campaign": self.campaign, "method": self.method, "table": rows,
                 "best": {eq: {c: (None if pd.isna(v) else str(v)) for c, v in row.items()}
                          for eq, row in self.best.iterrows()},
-                "answer": dict(self.answer)}
+                "answer": dict(self.answer),
+                "conventions": self.conventions.to_dict() if self.conventions else None}
 
     def _repr_html_(self) -> str:
         import html
@@ -282,4 +287,4 @@ def compare_models(campaign: Campaign,
     table = table.reindex(columns=cols)
     best = pd.DataFrame.from_dict(best_rows, orient="index", columns=list(_CRITERIA))
     return ModelComparison(campaign=campaign.name, method=method, table=table, best=best,
-                           answer=answer)
+                           answer=answer, conventions=campaign.conventions)

@@ -8,7 +8,9 @@ from numpy.testing import assert_allclose
 
 import captive
 from captive import FitError
+from captive.bootstrap import bootstrap
 from captive.convert import convert_form, domain_grid, to_mmg_added_mass
+from captive.selection import compare_models
 
 from ._synth import TRUTH, make_campaign, run_matrix
 
@@ -27,6 +29,14 @@ def test_every_result_carries_its_conventions(options):
     assert d["method"] == options.get("method", "ols")
     assert d["staged"] == options.get("staged", False)
     assert (d["robust_norm"] == "huber") == (d["method"] == "rlm")
+    boot = bootstrap(result, 20, seed=0).to_dict()
+    assert boot["conventions"] == d["conventions"]
+
+
+def test_a_model_comparison_carries_the_campaigns_conventions():
+    campaign = make_campaign("inoue1981", noise=0.002, seed=1)
+    d = compare_models(campaign, ["linear", "inoue1981"]).to_dict()
+    assert d["conventions"] == campaign.conventions.to_dict()
 
 
 def test_mmg_conversion_shifts_exactly_yr_and_xvr():
