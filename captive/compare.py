@@ -59,7 +59,8 @@ from .models import get_model
 __all__ = ["Comparison", "KIJIMA_REGRESSIONS", "coefficient_table", "compare",
            "eq_4_22_lines", "fit_forms", "force_curve_rms", "force_curves", "hull_form_regression",
            "k_lines", "k_regression", "linear_derivative_table", "load_campaigns",
-           "nonlinear_derivative_table", "records", "curve_domain", "trim_ratio_table"]
+           "nonlinear_derivative_table", "records", "curve_domain", "trim_ratio_table",
+           "trim_ratios"]
 
 N_BETA = 41                 # points of a force curve between the extreme tested drift angles
 _R_DECIMALS = 6             # r' values equal to 6 decimals are one tested yaw rate
@@ -704,8 +705,42 @@ def trim_ratio_table(campaigns: Sequence[Campaign], *, model: str = "inoue1981",
                      fits: Mapping[str, FitResult] | None = None) -> pd.DataFrame:
     """Trimmed-to-even-keel ratios of the linear derivatives (Figs 4.1-4.4, 4.20-4.23).
 
+    Fits ``model`` where no fit is given and hands the derivatives to :func:`trim_ratios`.
+    """
+    rows = []
+    for c, result in _fits_for(campaigns, model, alpha, fits):
+        if result is None:
+            continue
+        for name in LINEAR_NAMES:
+            if name in result.coefficients.index:
+                rows.append({**_particulars_row(c), "name": name,
+                             "value": float(result.coefficients.at[name, "value"]),
+                             "stderr": float(result.coefficients.at[name, "stderr"])})
+    return trim_ratios(pd.DataFrame(rows, columns=[*_PARTICULARS, "name", "value", "stderr"]))
+
+
+_PARTICULARS = ["campaign", "ship", "L", "B", "d_m", "C_B", "trim", "trim_ratio", "mass_prime"]
+
+
+def _particulars_row(c: Campaign) -> dict[str, Any]:
+    return {"campaign": c.name, "ship": c.ship.name, "L": c.ship.L, "B": c.ship.B,
+            "d_m": c.condition.d_m, "C_B": c.condition.C_B, "trim": c.condition.trim,
+            "trim_ratio": c.trim_ratio,
+            "mass_prime": c.mass_prime if c.mass_prime is not None else math.nan}
+
+
+def trim_ratios(table: pd.DataFrame) -> pd.DataFrame:
+    """Trimmed-to-even-keel ratios from a tidy table of linear derivatives.
+
     Each trimmed campaign is paired with the even-keel campaign of the same ship whose mean
     draft is nearest, within 5 % (the paper trims at fixed mean draft and displacement).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        One row a (campaign, derivative), the paper's convention: ``campaign, ship, L, B, d_m,
+        C_B, trim, trim_ratio, mass_prime`` (NaN: unknown), ``name, value, stderr`` (e.g. the
+        batch's coefficient table).
 
     Returns
     -------
@@ -715,46 +750,44 @@ def trim_ratio_table(campaigns: Sequence[Campaign], *, model: str = "inoue1981",
         standard errors, the campaigns independent), ``eq_4_22`` (the (4-22) factor, for
         N'_b with the measured even-keel lever l_b = N'_b(0)/Y'_b(0)), ``eq_4_22_formula_lb``
         (with the lever of eq (3-1), as in section 5) and ``kijima1990`` (Kijima's trimmed /
-        even-keel ratio; for Y'_r with the measured convention, m' from the campaign).
+        even-keel ratio; for Y'_r with the measured convention, m' from the campaign or, when
+        unknown, the displaced mass 2 C_B B / L).
     """
-    pairs = {c.name: (c, r) for c, r in _fits_for(campaigns, model, alpha, fits)}
+    columns = ["ship", "campaign", "even_keel", "trim_ratio", "name", "value", "even_value",
+               "ratio", "ratio_stderr", "eq_4_22", "eq_4_22_formula_lb", "kijima1990"]
+    data = table[table["name"].isin(LINEAR_NAMES)]
+    values = {(r.campaign, r.name): (float(r.value), float(r.stderr))
+              for r in data.itertuples(index=False)}
+    camps = data.drop_duplicates("campaign").set_index("campaign", drop=False)
+    even_keel = camps[camps["trim"] == 0]
     rows = []
-    for c, result in pairs.values():
-        if c.condition.trim == 0 or result is None:
+    for c in camps[camps["trim"] != 0].itertuples(index=False):
+        partners = even_keel[(even_keel["ship"] == c.ship)
+                             & ((even_keel["d_m"] / c.d_m - 1).abs() <= _DRAFT_MATCH)]
+        if partners.empty:
             continue
-        partners = [(abs(e.condition.d_m / c.condition.d_m - 1), e, er)
-                    for e, er in pairs.values()
-                    if e.ship.name == c.ship.name and e.condition.trim == 0 and er is not None
-                    and abs(e.condition.d_m / c.condition.d_m - 1) <= _DRAFT_MATCH]
-        if not partners:
-            continue
-        _, even, even_result = min(partners, key=lambda p: p[0])
-        t = c.trim_ratio
-        geometry = (c.ship.L, c.ship.B, c.condition.d_m, c.condition.C_B)
-        coefs, even_coefs = result.coefficients, even_result.coefficients
-        lever = (float(even_coefs.at["Nb", "value"]) / float(even_coefs.at["Yb", "value"])
-                 if {"Nb", "Yb"} <= set(even_coefs.index) else None)
-        ino_measured = inoue1981.trim_factors(*geometry, c.condition.trim, lever=lever) \
-            if lever else None
-        ino_formula = inoue1981.trim_factors(*geometry, c.condition.trim)
-        m = c.mass_prime if c.mass_prime is not None else 2 * c.condition.C_B * c.ship.B / c.ship.L
-        k_trim = kijima1990.derivatives(*geometry, c.condition.trim, mass_prime=m)
+        even = partners.loc[(partners["d_m"] / c.d_m - 1).abs().idxmin()]
+        geometry = (c.L, c.B, c.d_m, c.C_B)
+        yb0, nb0 = values.get((even.campaign, "Yb")), values.get((even.campaign, "Nb"))
+        lever = nb0[0] / yb0[0] if yb0 and nb0 and yb0[0] != 0 else None
+        ino_measured = inoue1981.trim_factors(*geometry, c.trim, lever=lever) if lever else None
+        ino_formula = inoue1981.trim_factors(*geometry, c.trim)
+        m = c.mass_prime if math.isfinite(c.mass_prime) else 2 * c.C_B * c.B / c.L
+        k_trim = kijima1990.derivatives(*geometry, c.trim, mass_prime=m)
         k_even = kijima1990.derivatives(*geometry, 0.0, mass_prime=m)
         for name in LINEAR_NAMES:
-            if name not in coefs.index or name not in even_coefs.index:
+            if (c.campaign, name) not in values or (even.campaign, name) not in values:
                 continue
-            a, sa = float(coefs.at[name, "value"]), float(coefs.at[name, "stderr"])
-            b, sb = float(even_coefs.at[name, "value"]), float(even_coefs.at[name, "stderr"])
+            a, sa = values[(c.campaign, name)]
+            b, sb = values[(even.campaign, name)]
             ratio = a / b if b != 0 else math.nan
             se = abs(ratio) * math.hypot(sa / a, sb / b) if a != 0 and b != 0 else math.nan
-            rows.append({"ship": c.ship.name, "campaign": c.name, "even_keel": even.name,
-                         "trim_ratio": t, "name": name, "value": a, "even_value": b,
-                         "ratio": ratio, "ratio_stderr": se,
+            rows.append({"ship": c.ship, "campaign": c.campaign, "even_keel": even.campaign,
+                         "trim_ratio": c.trim_ratio, "name": name, "value": a,
+                         "even_value": b, "ratio": ratio, "ratio_stderr": se,
                          "eq_4_22": ino_measured[name] if ino_measured else math.nan,
                          "eq_4_22_formula_lb": ino_formula[name],
                          "kijima1990": k_trim[name] / k_even[name]})
-    columns = ["ship", "campaign", "even_keel", "trim_ratio", "name", "value", "even_value",
-               "ratio", "ratio_stderr", "eq_4_22", "eq_4_22_formula_lb", "kijima1990"]
     return pd.DataFrame(rows, columns=columns)
 
 

@@ -67,6 +67,9 @@ def coefficient_rows(analysis: CampaignAnalysis) -> pd.DataFrame:
                  and fs.system == r.conventions.system and fs.basis == r.conventions.basis]
     frame = pd.DataFrame({
         "campaign": c.name, "ship": c.ship.name, "condition": c.condition.label,
+        "L": c.ship.L, "B": c.ship.B, "d_m": c.condition.d_m, "C_B": c.condition.C_B,
+        "trim": c.condition.trim,
+        "mass_prime": c.mass_prime if c.mass_prime is not None else np.nan,
         "k": c.k, "trim_ratio": c.trim_ratio, "model": r.model,
         "system": r.conventions.system, "basis": r.conventions.basis,
         "added_mass": r.conventions.added_mass, "name": coefs["name"],
@@ -132,8 +135,9 @@ def campaign_report(analysis: CampaignAnalysis, *,
         "particulars": _particulars_table(analysis),
         "coefficients": (coefficient_rows(analysis) if coefficients is None
                          else coefficients).drop(
-            columns=["campaign", "ship", "condition", "k", "trim_ratio", "model", "system",
-                     "basis", "added_mass"]),
+            columns=["campaign", "ship", "condition", "L", "B", "d_m", "C_B", "trim",
+                     "mass_prime", "k", "trim_ratio", "model", "system", "basis",
+                     "added_mass"]),
         "diagnostics": diagnostics,
         "formulas": _formula_table(analysis),
     }
