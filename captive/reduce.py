@@ -14,8 +14,9 @@ The steps, in the order of DOMAIN.md section 3, each recorded in :attr:`SteadyRu
    ``v_mid = -U sin(beta) - x_pivot r``, then ``beta_mid = atan(-v_mid / u)``, ``U_mid``.
 6. Window statistics of every channel: mean, standard deviation, and the standard error of the
    mean ``s / sqrt(n_eff)`` with the effective sample size from the autocorrelation.
-7. Quality flags: zero drift, speed not steady, short window, saturated or clipped gauge,
-   sample-rate gaps. Flags are listed with the run and in the table, never dropped silently.
+7. Quality flags: zero drift, carriage moving in a zero segment, speed not steady, short window,
+   saturated or clipped gauge, sample-rate gaps. Flags are listed with the run and in the
+   table, never dropped silently.
 
 Rigid-body inertia is not removed here: the table holds readings, as ``runs.csv`` does, and
 :meth:`captive.Campaign.from_runs` removes inertia with :mod:`captive.inertia`, the one place it
@@ -56,6 +57,7 @@ __all__ = [
 
 FLAG_CODES = {
     "zero_drift": "pre- and post-run zeros of a gauge differ by more than the tolerance",
+    "zero_not_at_rest": "the carriage moves during a zero segment of the record",
     "speed_not_steady": "carriage speed varies in the window by more than the tolerance",
     "window_short": "the steady window is shorter than the minimum",
     "saturated": "a gauge reaches its full scale, or sits flat at its extreme (clipped)",
@@ -629,6 +631,14 @@ def _quality(record: RawRecord, prof: Profile, window: Window, speed: np.ndarray
                 flags.append(Flag("saturated", name, f"flat: all {raw.size} window samples "
                                   f"equal {extreme:.6g} (raw): dead or saturated gauge"))
                 break
+    for zero, when in ((record.zero, "pre-run"), (record.post_zero, "post-run")):
+        if zero is None or zero.mask is None:
+            continue
+        moving = float(np.max(np.abs(speed[zero.mask])))
+        if moving > qual["speed_tolerance"] * abs(mean):
+            flags.append(Flag("zero_not_at_rest", "speed", f"{when} zero {zero.where}: speed up "
+                              f"to {moving:.3g} m/s, more than {100 * qual['speed_tolerance']:g}"
+                              f" % of {mean:.4g} m/s"))
     step = np.diff(time)
     median = float(np.median(step))
     gaps = np.flatnonzero(step > qual["gap_factor"] * median)

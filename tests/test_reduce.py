@@ -302,3 +302,42 @@ def test_coverage_of_the_standard_error(tmp_path):
                 total += 1
     # binomial: 360 trials at p = 0.95 have sd 1.1 %; allow 0.90-0.99
     assert 0.90 <= hits / total <= 0.99, hits / total
+
+
+def test_zero_segment_while_moving_flagged(tmp_path):
+    t = Truth(seed=15, t_rest=1.5)                   # the profile's zero segment is 3 s long
+    run = reduce_truth(tmp_path, t)
+    assert "zero_not_at_rest" in {f.code for f in run.flags}
+
+
+def test_voltage_channels_with_calibration_factor_offset_and_sign():
+    """Gauges written in V: physical = sign (scale (raw - zero) + offset), then to SI."""
+    n = 3000
+    time = np.arange(n) / 100.0
+    moving = (time > 2) & (time < 28)
+    speed = np.where(moving, 1.5, 0.0)
+    zero_v = 0.012
+    # surge: 2.5 kgf per V, sign -1; sway: 40 N per V; yaw: 8000 N mm per V
+    sheet = Sheet(path="volts.csv", columns={
+        "t": time, "v": speed, "b": np.full(n, 0.1),
+        "fx": zero_v + moving * (4.0 / 9.80665 / 2.5),          # X = -4 N read with sign -1
+        "fy": zero_v + moving * (12.0 / 40.0), "mz": zero_v + moving * (3.0e3 / 8000.0)},
+        units={"t": "s", "v": "m/s", "b": "V", "fx": "V", "fy": "V", "mz": "V"})
+    data = {"time": {"source": "t"}, "window": {"smoothing": 0.1},
+            "channels": {"speed": {"source": "v"},
+                         "drift_angle": {"source": "b", "raw_unit": "V", "unit": "deg",
+                                         "scale": 10.0, "offset": 1.0},     # 0.1 V -> 2 deg
+                         "surge": {"source": "fx", "raw_unit": "V", "unit": "kgf",
+                                   "scale": 2.5, "sign": -1},
+                         "sway": {"source": "fy", "raw_unit": "V", "unit": "N", "scale": 40.0},
+                         "yaw_moment": {"source": "mz", "raw_unit": "V", "unit": "N mm",
+                                        "scale": 8000.0}},
+            "zero": {"source": "segment", "pre": 1.5}}
+    prof = profile_from_dict(data)
+    run = reduce_record(build_record(sheet, prof), prof)
+    assert_allclose([run.row["X"], run.row["Y"], run.row["N"], run.row["beta_deg"]],
+                    [-4.0, 12.0, 3.0, 2.0], rtol=1e-9)
+    data["channels"]["sway"]["raw_unit"] = "mV"
+    with pytest.raises(RecordError, match=r"volts\.csv: channel 'fy': the file says unit 'V', "
+                                          "profile .* says 'mV'"):
+        build_record(sheet, profile_from_dict(data))

@@ -108,7 +108,8 @@ _QUALITY_KEYS = {"min_window": float, "zero_drift": float, "speed_tolerance": fl
                  "clip_samples": int, "gap_factor": float}
 _TABLE_KEYS = {"columns": dict, "tests": dict, "nondimensional": str, "include": list,
                "units": dict, "inertia_corrected": bool}
-_SECTIONS = {"facility": {"name": str, "description": str}, "format": _FORMAT_KEYS,
+_SECTIONS: dict[str, dict[str, Any]] = {
+             "facility": {"name": str, "description": str}, "format": _FORMAT_KEYS,
              "run": _RUN_KEYS, "time": _TIME_KEYS, "geometry": _GEOMETRY_KEYS,
              "zero": _ZERO_KEYS, "window": _WINDOW_KEYS, "quality": _QUALITY_KEYS,
              "table": _TABLE_KEYS}

@@ -132,6 +132,8 @@ class Zero:
     sems : dict of str to float
         Standard error of each mean value (raw units; 0 or absent for header values), from the
         effective sample size of the zero samples.
+    mask : ndarray of bool or None
+        For a segment of the record, which samples it holds.
     """
 
     kind: str
@@ -139,6 +141,7 @@ class Zero:
     values: Mapping[str, float]
     n_samples: int = 0
     sems: Mapping[str, float] = field(default_factory=dict)
+    mask: np.ndarray | None = field(default=None, repr=False)
 
 
 @dataclass(frozen=True)
@@ -342,11 +345,9 @@ def _channel(sheet: Sheet, spec: ChannelSpec, profile: Profile, n: int) -> Chann
         if unit is None:
             raise RecordError(f"{path}: header value {spec.header!r} ({spec.name}): no unit")
         source = f"header {spec.header}"
-    else:
-        values = np.array([float(spec.value)])  # type: ignore[arg-type]
-        unit, source = spec.unit, "constant"  # type: ignore[assignment]
-    if unit_kind(unit) != kind and not (spec.raw_unit and spec.unit):  # pragma: no cover
-        raise RecordError(f"{path}: channel {source!r}: unit {unit!r} does not measure {kind}")
+    else:                   # a constant; the profile checked that it has a unit
+        assert spec.value is not None and spec.unit is not None
+        values, unit, source = np.array([float(spec.value)]), spec.unit, "constant"
     return Channel(name=spec.name, source=source, unit=unit, values=values, scale=spec.scale,
                    offset=spec.offset, sign=spec.sign, tare=spec.tare,
                    full_scale=spec.full_scale)
@@ -448,7 +449,7 @@ def _segment_zero(path: str, tared: dict[str, Channel], mask: np.ndarray, where:
     sems = dict(zip(tared, standard_errors([ch.values[mask] for ch in tared.values()]),
                     strict=True))
     return Zero(kind="segment", where=f"{where} ({n} samples)", values=values, n_samples=n,
-                sems=sems)
+                sems=sems, mask=mask)
 
 
 def _header_zero(sheet: Sheet, tared: dict[str, Channel], template: str) -> Zero:
