@@ -340,8 +340,8 @@ def reduce_record(record: RawRecord, profile: str | Path | Profile | None = None
     ----------
     record : RawRecord
     profile : str, Path, Profile or None
-        Supplies the window, filter and quality settings (default: the record's own profile
-        name, else captive's defaults).
+        Supplies the window, filter and quality settings (default: the profile the record was
+        read with).
     length : float, optional
         Length between perpendiculars L, for r' = r L / U. [m]
     mass, x_g : float, optional
@@ -358,9 +358,7 @@ def reduce_record(record: RawRecord, profile: str | Path | Profile | None = None
         For a record without the channels a reduction needs, an empty window, or a filter that
         cannot be applied; the message names the file and channel.
     """
-    if profile is None:
-        profile = record.profile or None
-    prof = load_profile(profile)
+    prof = load_profile(profile if profile is not None else record.profile)
     src = record.path
     steps: list[str] = [f"read {src}: {record.n_samples} samples, "
                         f"{record.time[-1] - record.time[0]:.6g} s; profile {prof.name}"]

@@ -45,6 +45,13 @@ def reduce_truth(tmp_path: Path, truth: Truth, profile: dict | None = None, test
     return reduce_record(read_csv(path, prof), prof, length=length)
 
 
+def test_record_carries_its_profile(tmp_path):
+    path = write_csv(tmp_path / "a.csv", Truth(seed=2), run="2")
+    record = read_csv(path, "example_kgf_csv")
+    assert record.profile.name == "example-kgf-csv"
+    assert reduce_record(record).window.detail.startswith("detected from speed: within 1 %")
+
+
 def test_ott_means_within_stated_uncertainty(tmp_path):
     t = Truth(seed=11)
     run = reduce_truth(tmp_path, t)

@@ -11,7 +11,7 @@ Layout understood::
 ``[format]`` keys: ``delimiter`` (default: guessed from the header among ``, ; tab`` and
 whitespace), ``decimal`` (``"."``), ``comment`` (``"#"``), ``units_row`` (default: a second
 line holding a non-number is a units row; say true or false to be sure), ``encoding``
-(``"utf-8"``).
+(``"utf-8-sig"``: UTF-8, with or without a byte-order mark).
 """
 
 from __future__ import annotations
@@ -76,7 +76,7 @@ def read_csv_sheet(path: str | Path, profile: Profile, wanted: set[str] | None =
     path = Path(path)
     fmt = profile.fmt
     comment = fmt.get("comment", "#")
-    encoding = fmt.get("encoding", "utf-8")
+    encoding = fmt.get("encoding", "utf-8-sig")     # a byte-order mark is not a channel name
     meta: dict[str, Any] = {}
     n_comment = 0
     try:

@@ -166,8 +166,9 @@ class RawRecord:
         positive. [m]
     meta : dict
         Header values as read.
-    profile : str
-        The profile's name.
+    profile : Profile or None
+        The facility profile the record was read with (its window and quality settings are
+        the reduction's defaults).
     """
 
     path: str
@@ -179,7 +180,7 @@ class RawRecord:
     post_zero: Zero | None = None
     geometry: Mapping[str, float] = field(default_factory=dict)
     meta: Mapping[str, Any] = field(default_factory=dict, repr=False)
-    profile: str = ""
+    profile: Profile | None = field(default=None, repr=False)
 
     @property
     def n_samples(self) -> int:
@@ -247,7 +248,7 @@ def build_record(sheet: Sheet, profile: Profile, *,
     zero, post_zero = _zeros(sheet, profile, channels, time, zero_sheets)
     return RawRecord(path=path, run=_run_id(sheet, profile), test=_test(sheet, profile),
                      time=time, channels=channels, zero=zero, post_zero=post_zero,
-                     geometry=dict(profile.geometry), meta=dict(sheet.meta), profile=profile.name)
+                     geometry=dict(profile.geometry), meta=dict(sheet.meta), profile=profile)
 
 
 def _present(sheet: Sheet, spec: ChannelSpec) -> bool:

@@ -151,3 +151,24 @@ def test_no_warning_for_a_good_profile():
         for name in ("captive", "example_kgf_csv", "example_labview_balance",
                      "kvlcc2_hmri_table"):
             load_profile(name)
+
+
+def test_missing_zero_file(tmp_path):
+    import shutil
+
+    shutil.copy(RAW / "rat_balance.tdms", tmp_path / "r.tdms")
+    from captive.io import read_tdms
+
+    with pytest.raises(RecordError, match=r"r\.tdms: zero file r_zero\.tdms not found beside it"):
+        read_tdms(tmp_path / "r.tdms", "example_labview_balance")
+
+
+def test_no_time_at_all(tmp_path):
+    data = {"format": {"delimiter": ";", "units_row": True},
+            "channels": {"speed": {"source": "Vcarr", "unit": "mm/s"}}}
+    with pytest.raises(RecordError, match=r"ott_small\.csv: no time: profile p\.toml gives "
+                                          r"neither \[time\] source nor \[time\] sample_rate"):
+        read_csv(RAW / "ott_small.csv", profile_from_dict(data, source="p.toml"))
+    data["time"] = {"sample_rate": 20.0}
+    rec = read_csv(RAW / "ott_small.csv", profile_from_dict(data, source="p.toml"))
+    assert rec.time[1] == 0.05 and rec.n_samples == 560

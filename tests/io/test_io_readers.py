@@ -166,3 +166,10 @@ def test_format_from_extension_and_shipped_profiles_load():
     assert prof.format_kind("x.csv") == "csv"
     assert load_profile(None).name == "captive"
     assert load_profile("example_labview_balance").geometry["x_balance"] == 0.25
+
+
+def test_csv_with_byte_order_mark_and_crlf(tmp_path):
+    text = (RAW / "ott_small.csv").read_text().replace("\n", "\r\n")
+    path = tmp_path / "win.csv"
+    path.write_bytes(b"\xef\xbb\xbf" + text.encode())
+    check_ott(dict(reduce_record(read_csv(path, "example_kgf_csv")).row))
