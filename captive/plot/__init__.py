@@ -14,7 +14,6 @@ import numpy as np
 import pandas as pd
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from scipy import stats
 
 from ..campaign import Campaign
 from ..conventions import force_scale, moment_scale
@@ -45,16 +44,12 @@ def force_label(equation: str, system: str = "L*d") -> str:
 
 
 def _mean_band(result: FitResult, equation: str, beta: np.ndarray, r_prime: np.ndarray
-               ) -> tuple[np.ndarray, np.ndarray]:
-    """Fitted curve and the half-width of its confidence band (1 - alpha) at (beta, r')."""
-    form = get_model(result.model)
-    names = list(result.covariance[equation].index)
-    X = np.column_stack([form.term(n).column(beta, r_prime) for n in names])
-    values = result.coefficients.loc[names, "value"].to_numpy()
-    cov = result.covariance[equation].to_numpy()
-    dof = int(result.diagnostics.at[equation, "n"] - result.diagnostics.at[equation, "p"])
-    half = stats.t.ppf(1 - result.alpha / 2, dof) * np.sqrt(np.einsum("ij,jk,ik->i", X, cov, X))
-    return X @ values, half
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fitted curve and its (1 - alpha) confidence band at (beta [rad], r')."""
+    pred = result.predict(beta, r_prime, interval="confidence")
+    col = RESPONSE[equation]
+    return (pred[col].to_numpy(), pred[f"{col}_low"].to_numpy(),
+            pred[f"{col}_high"].to_numpy())
 
 
 def _formula_curve(model: str, coefficients: Mapping[str, float], equation: str,
@@ -106,7 +101,8 @@ def force_curves(result: FitResult, campaign: Campaign, *, equation: str = "Y",
     if against == "beta":
         groups = np.round(runs["r_prime"].to_numpy(), 4)
         x_meas = runs["beta_deg"].to_numpy()
-        left_out = any(get_model(result.model).term(n).r_order > 0 for n in result.omitted)
+        left_out = any(result.form.term(n).r_order > 0 for n in result.omitted
+                       if n in result.form.names)
         if left_out:
             groups = np.where(groups == 0, 0.0, np.nan)
     elif against == "r":
@@ -128,10 +124,10 @@ def force_curves(result: FitResult, campaign: Campaign, *, equation: str = "Y",
             b, r = np.radians(grid), np.full(grid.shape, level)
         else:
             b, r = np.full(grid.shape, np.radians(level)), grid
-        fitted, half = _mean_band(result, equation, b, r)
+        fitted, low, high = _mean_band(result, equation, b, r)
         ax.plot(grid, fitted, "-", color=colour, lw=1.5)
         if band:
-            ax.fill_between(grid, fitted - half, fitted + half, color=colour, alpha=0.2, lw=0)
+            ax.fill_between(grid, low, high, color=colour, alpha=0.2, lw=0)
         for (label_f, (model, coefs)), style in zip((formulas or {}).items(),
                                                     ("--", ":", "-.", (0, (5, 1))),
                                                     strict=False):
