@@ -1,10 +1,17 @@
 """MATLAB .mat records: v4-v7 through scipy.io.loadmat, v7.3 (HDF5) through h5py.
 
-Layout understood: channels are numeric vectors, either at the top level or as fields of one
-struct (``[format] variable``). Units are strings in a struct named by ``[format]
-units_variable`` (default ``units``) with one field per channel. Scalars and strings at the top
-level, and the fields of the struct ``[format] header_variable`` (default ``header``), are header
-values. The time track is a channel (``[time] source``) or ``[time] sample_rate``.
+Two layouts are understood:
+
+- channels as numeric vectors, at the top level or as fields of one struct (``[format]
+  variable``), with units as strings in a struct (``[format] units_variable``, default
+  ``units``) holding one field per channel;
+- one matrix, a column a channel (``[format] matrix``), with the channel names in a cell array
+  of strings (``[format] names_variable``, default ``names``) and, optionally, the units in
+  another aligned with it (``units_variable``).
+
+Scalars and strings at the top level, and the fields of the struct ``[format] header_variable``
+(default ``header``), are header values. The time track is a channel (``[time] source``) or
+``[time] sample_rate``.
 """
 
 from __future__ import annotations
@@ -47,10 +54,15 @@ def read_mat_sheet(path: str | Path, profile: Profile, wanted: set[str] | None =
     header_var = fmt.get("header_variable", "header")
     columns: dict[str, np.ndarray] = {}
     meta: dict[str, Any] = {}
+    units: dict[str, str] = {}
+    if fmt.get("matrix"):
+        columns, units = _matrix(path, variables, container, fmt["matrix"],
+                                 fmt.get("names_variable", "names"), units_var)
     for key, value in container.items():
-        if key in (units_var, header_var):
+        if key in (units_var, header_var) or fmt.get("matrix"):
             continue
-        if isinstance(value, np.ndarray) and value.dtype.kind in "fiub" and value.size > 1:
+        if (isinstance(value, np.ndarray) and value.dtype.kind in "fiub" and value.size > 1
+                and max(value.shape) == value.size):            # a vector, not a matrix
             columns[key] = np.asarray(value, dtype=float).ravel()
     for key, value in variables.items():
         if key in (units_var, header_var) or key in columns or isinstance(value, dict):
@@ -65,7 +77,6 @@ def read_mat_sheet(path: str | Path, profile: Profile, wanted: set[str] | None =
             scalar = _scalar(value)
             if scalar is not None:
                 meta[key] = scalar
-    units: dict[str, str] = {}
     unit_struct = variables.get(units_var)
     if unit_struct is None and container is not variables:
         unit_struct = container.get(units_var)
@@ -76,6 +87,45 @@ def read_mat_sheet(path: str | Path, profile: Profile, wanted: set[str] | None =
     if wanted is not None:
         columns = {k: v for k, v in columns.items() if k in wanted}
     return Sheet(path=str(path), columns=columns, units=units, meta=meta)
+
+
+def _strings(value: Any) -> list[str] | None:
+    """A cell array of strings as a list (None if it is not one)."""
+    if isinstance(value, str):
+        return [value]
+    if isinstance(value, list | tuple | np.ndarray):
+        items = list(np.asarray(value, dtype=object).ravel())
+        if all(isinstance(v, str) for v in items):
+            return [v.strip() for v in items]
+    return None
+
+
+def _matrix(path: Path, variables: dict[str, Any], container: dict[str, Any], name: str,
+            names_var: str, units_var: str) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+    if name not in container:
+        raise RecordError(f"{path}: no matrix variable {name!r} (variables: "
+                          f"{', '.join(container) or 'none'})")
+    matrix = np.asarray(container[name])
+    if matrix.ndim != 2 or matrix.dtype.kind not in "fiu":
+        raise RecordError(f"{path}: variable {name!r} is not a numeric matrix")
+    names = _strings(container.get(names_var, variables.get(names_var)))
+    if names is None:
+        raise RecordError(f"{path}: matrix {name!r} needs its channel names, a cell array of "
+                          f"strings {names_var!r}")
+    if matrix.shape[1] != len(names) and matrix.shape[0] == len(names):
+        matrix = matrix.T                           # a row a channel
+    if matrix.shape[1] != len(names):
+        raise RecordError(f"{path}: matrix {name!r} is {matrix.shape[0]} x {matrix.shape[1]}, "
+                          f"but {names_var!r} names {len(names)} channels")
+    columns = {n: np.asarray(matrix[:, j], dtype=float) for j, n in enumerate(names)}
+    unit_list = _strings(container.get(units_var, variables.get(units_var)))
+    units = {}
+    if unit_list is not None:
+        if len(unit_list) != len(names):
+            raise RecordError(f"{path}: {units_var!r} holds {len(unit_list)} units for "
+                              f"{len(names)} channels")
+        units = dict(zip(names, unit_list, strict=True))
+    return columns, units
 
 
 def _scalar(value: Any) -> Any:
@@ -109,6 +159,8 @@ def _load_v73(path: Path) -> dict[str, Any]:
         if isinstance(node, h5py.Group):
             return {k: convert(v) for k, v in node.items() if not k.startswith("#")}
         data = node[()]
+        if node.dtype == h5py.ref_dtype:            # a cell array: references to its cells
+            return [convert(node.file[ref]) for ref in np.asarray(data).T.ravel()]
         cls = node.attrs.get("MATLAB_class", b"")
         cls = cls.decode() if isinstance(cls, bytes) else str(cls)
         if cls == "char":

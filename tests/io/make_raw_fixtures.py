@@ -88,6 +88,29 @@ def write_mat73(path: Path, channels: dict[str, np.ndarray], units: dict[str, st
         fh.write(head.ljust(116) + b"\x00" * 8 + b"\x00\x02IM")
 
 
+def write_matrix_mat73(path: Path, matrix: np.ndarray, names: list[str],
+                       units: list[str]) -> None:
+    """A v7.3 file with a matrix and two cell arrays of strings (HDF5 object references)."""
+    import h5py
+
+    with h5py.File(path, "w", userblock_size=512) as fh:
+        d = fh.create_dataset("data", data=matrix.T)            # MATLAB stores transposed
+        d.attrs["MATLAB_class"] = np.bytes_("double")
+        refs = fh.create_group("#refs#")
+        for var, strings in (("names", names), ("units", units)):
+            cells = []
+            for i, text in enumerate(strings):
+                c = refs.create_dataset(f"{var}{i}", data=np.array([[ord(ch)] for ch in text],
+                                                                    dtype=np.uint16))
+                c.attrs["MATLAB_class"] = np.bytes_("char")
+                cells.append(c.ref)
+            r = fh.create_dataset(var, data=np.array([cells], dtype=h5py.ref_dtype))
+            r.attrs["MATLAB_class"] = np.bytes_("cell")
+    head = b"MATLAB 7.3 MAT-file, Platform: GLNXA64, Created by: captive tests HDF5 schema 1.00 ."
+    with path.open("r+b") as fh:
+        fh.write(head.ljust(116) + b"\x00" * 8 + b"\x00\x02IM")
+
+
 def main() -> None:
     import openpyxl
     import scipy.io
@@ -167,6 +190,14 @@ def main() -> None:
     scipy.io.savemat(RAW / "ott_v5.mat", {"rec": channels, "units": units,
                                           "header": {"run": 7.0}}, do_compression=True)
     write_mat73(RAW / "ott_v73.mat", channels, units, {"run": 7.0})
+    # MATLAB: one matrix, a column a channel, names and units in cell arrays
+    names = list(channels)
+    matrix = np.column_stack([channels[k] for k in names])
+    unit_list = [units[k] for k in names]
+    scipy.io.savemat(RAW / "ott_matrix_v5.mat", {
+        "data": matrix, "names": np.array(names, dtype=object),
+        "units": np.array(unit_list, dtype=object), "run": 7.0})
+    write_matrix_mat73(RAW / "ott_matrix_v73.mat", matrix, names, unit_list)
     (RAW / "not_a_mat.mat").write_bytes(b"MATLAB 5.0 MAT-file, but then nothing useful" * 3)
 
 

@@ -173,3 +173,22 @@ def test_csv_with_byte_order_mark_and_crlf(tmp_path):
     path = tmp_path / "win.csv"
     path.write_bytes(b"\xef\xbb\xbf" + text.encode())
     check_ott(dict(reduce_record(read_csv(path, "example_kgf_csv")).row))
+
+
+@pytest.mark.parametrize("name", ["ott_matrix_v5.mat", "ott_matrix_v73.mat"])
+def test_mat_matrix_with_names_and_units_cell_arrays(name):
+    data = mat_profile()
+    data["format"] = {"matrix": "data", "names_variable": "names", "units_variable": "units"}
+    data["run"] = {"test": "OTT"}
+    prof = profile_from_dict(data)
+    rec = read_mat(RAW / name, prof)
+    assert rec.run == name[:-4] and rec["sway_fore"].unit == "kgf"
+    check_ott(dict(reduce_record(rec, prof).row))
+
+
+def test_mat_matrix_without_names():
+    data = mat_profile()
+    data["format"] = {"matrix": "data", "names_variable": "labels"}
+    with pytest.raises(RecordError, match=r"ott_matrix_v5\.mat: matrix 'data' needs its channel "
+                                          "names, a cell array of strings 'labels'"):
+        read_mat(RAW / "ott_matrix_v5.mat", profile_from_dict(data))
