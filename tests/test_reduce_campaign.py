@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import math
 import sys
 from pathlib import Path
 
@@ -217,3 +218,35 @@ def test_table_bad_value_names_row(tmp_path):
     with pytest.raises(RecordError, match=r"t\.csv: row 2 \(line 3\): column 'beta\(deg\)' "
                                           r"\(beta_deg\) is 'abc', not a number"):
         read_table(path, "kvlcc2_hmri_table", rho=1000.0, length=L, draft=D)
+
+
+def test_raw_campaign_to_weighted_fit(tmp_path):
+    """Raw RAT and OTT records -> load_campaign (inertia removed) -> WLS fit weighted by the
+    reduced standard errors, recovering the linear derivatives the records were made from."""
+    L_, d, rho, m, x_g = 2.5, 0.171, 1000.0, 134.8, 0.029
+    Yb, Yr, Nb, Nr = 0.30, 0.07, 0.13, 0.05            # Y' = Yb b + Yr r', N' = Nb b - Nr r'
+    U = 0.9
+    q = 0.5 * rho * L_ * d * U**2
+    raw = tmp_path / "c" / "raw"
+    raw.mkdir(parents=True)
+    runs = [(b, 0.0) for b in (-12, -8, -4, 0, 4, 8, 12)]
+    runs += [(b, rp) for rp in (0.2, 0.4) for b in (-8, 0, 8)]
+    for i, (b_deg, rp) in enumerate(runs):
+        b = math.radians(b_deg)
+        r = rp * U / L_
+        Y_H, N_H = q * (Yb * b + Yr * rp), q * L_ * (Nb * b - Nr * rp)
+        u = U * math.cos(b)
+        # readings = fluid force minus what the inertia removal adds back (DOMAIN.md 3.5)
+        t = Truth(seed=100 + i, U=U, beta_deg=b_deg, X=-1.0, Y=Y_H - m * u * r,
+                  N=N_H - m * x_g * u * r, radius=L_ / rp if rp else 0.0, fs=50.0,
+                  t_steady=25.0)
+        write_csv(raw / f"r{i:02d}.csv", t, run=str(i), test="RAT" if rp else "OTT")
+    (raw.parent / "campaign.toml").write_text(
+        TOML.format(profile="example_kgf_csv").replace("mass = 134.8", f"mass = {m}"))
+    camp = captive.load_campaign(raw.parent)
+    result = captive.fit(camp, model="linear", method="wls")
+    coef = result.coefficients
+    for name, truth in {"Yb": Yb, "Yr": Yr, "Nb": Nb, "Nr": Nr}.items():
+        error = coef.loc[name, "value"] - truth
+        assert abs(error) < 4 * coef.loc[name, "stderr"], (name, error)
+        assert abs(error) < 0.1 * truth, (name, error)  # and the stderr itself is small
