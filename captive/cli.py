@@ -404,7 +404,8 @@ def _cmd_reduce(args: argparse.Namespace) -> int:
     atomic_write_text(out, text)
     _write_json(str(steps), reduction.to_dict())
     flagged = reduction.flagged
-    print(f"reduced {len(reduction.runs)} records in {args.raw_dir} with profile "
+    n = len(reduction.runs)
+    print(f"reduced {n} record{'s' if n != 1 else ''} in {args.raw_dir} with profile "
           f"{reduction.profile}: {len(flagged)} flagged; runs in {out}, steps in {steps}")
     for run in flagged:
         print(f"  run {run.run}: {'; '.join(str(f) for f in run.flags)}")
