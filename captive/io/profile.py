@@ -91,6 +91,7 @@ WINDOW_METHODS = ("detect", "time", "distance")
 
 _FORMAT_KEYS = {"kind": str, "pattern": str, "delimiter": str, "decimal": str, "comment": str,
                 "units_row": bool, "encoding": str, "sheet": (str, int), "header_row": int,
+                "start_row": int,
                 "group": str, "variable": str, "units_variable": str, "header_variable": str,
                 "matrix": str, "names_variable": str}
 _RUN_KEYS = {"id": str, "test": str}

@@ -1,10 +1,10 @@
 """Excel .xlsx records (openpyxl).
 
-Layout understood: rows above ``[format] header_row`` (1-based, default 1) are header values when
-they hold a key in the first cell and a value in the second; the header row names the channels
-(optionally with units, ``"FY1 [kgf]"``); with ``units_row = true`` the next row holds units; data
-follow until the first empty row. ``[format] sheet`` picks the worksheet by name or by 0-based
-index (default: the first).
+Layout understood: rows above ``[format] header_row`` (1-based, default 1; ``start_row`` is
+another name for it) are header values when they hold a key in the first cell and a value in
+the second; the header row names the channels (optionally with units, ``"FY1 [kgf]"``); with
+``units_row = true`` the next row holds units; data follow until the first empty row.
+``[format] sheet`` picks the worksheet by name or by 0-based index (default: the first).
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ def read_xlsx_sheet(path: str | Path, profile: Profile, wanted: set[str] | None 
         rows = list(ws.iter_rows(values_only=True))
     finally:
         book.close()
-    header_row = int(fmt.get("header_row", 1))
+    header_row = int(fmt.get("header_row", fmt.get("start_row", 1)))
     if len(rows) < header_row:
         raise RecordError(f"{path}: worksheet {ws.title!r} has {len(rows)} rows, no header row "
                           f"{header_row}")

@@ -79,8 +79,9 @@ def test_csv_other_delimiters_and_decimal_comma(tmp_path, delimiter, written):
     check_ott(dict(reduce_record(read_record(path, prof), prof).row))
 
 
-def test_xlsx_sheet_and_header_row_from_profile():
-    prof = profile_from_dict(kgf_profile(sheet="Run", header_row=4, units_row=True))
+@pytest.mark.parametrize("row_key", ["header_row", "start_row"])
+def test_xlsx_sheet_and_header_row_from_profile(row_key):
+    prof = profile_from_dict(kgf_profile(sheet="Run", units_row=True, **{row_key: 4}))
     rec = read_xlsx(RAW / "ott_small.xlsx", prof)
     assert rec.run == "7" and rec.meta["test"] == "OTT"
     check_ott(dict(reduce_record(rec, prof).row))
