@@ -201,8 +201,8 @@ class Campaign:
         """
         where = particulars_source or source
         _check_particulars(ship, condition, rho, rig_mass, where)
-        table = _validate_runs(runs, source, header_lines)
-        has_rat = bool((table["test"] == "RAT").any())
+        columns = _validate_runs(runs, source, header_lines)
+        has_rat = bool((columns["test"] == "RAT").any())
         if has_rat and not inertia_corrected:
             if condition.mass is None:
                 raise CampaignError(
@@ -213,18 +213,18 @@ class Campaign:
                     f"{where}: RAT runs need inertia removal but [condition] x_G is not given")
         _check_mass(ship, condition, rho, where)
 
-        table["beta"] = np.deg2rad(table["beta_deg"].to_numpy())
-        X, Y, N = (table[c].to_numpy() for c in ("X", "Y", "N"))
+        beta = np.deg2rad(columns["beta_deg"])
+        X, Y, N = columns["X"], columns["Y"], columns["N"]
         if has_rat and not inertia_corrected:
             X, Y, N = remove_rigid_body_inertia(
-                X, Y, N, table["U"].to_numpy(), table["beta"].to_numpy(),
-                table["r_prime"].to_numpy(), length=ship.L,
+                X, Y, N, columns["U"], beta, columns["r_prime"], length=ship.L,
                 mass=float(condition.mass) + rig_mass,  # type: ignore[arg-type]
                 x_g=float(condition.x_G))  # type: ignore[arg-type]
-        table["X_H"], table["Y_H"], table["N_H"] = X, Y, N
         Xp, Yp, Np = nondimensionalise(X, Y, N, rho=rho, length=ship.L, draft=condition.d_m,
-                                       speed=table["U"].to_numpy(), system="L*d")
-        table["X_prime"], table["Y_prime"], table["N_prime"] = Xp, Yp, Np
+                                       speed=columns["U"], system="L*d")
+        columns.update({"beta": beta, "X_H": X, "Y_H": Y, "N_H": N,
+                        "X_prime": Xp, "Y_prime": Yp, "N_prime": Np})
+        table = pd.DataFrame(columns, index=pd.Index(columns["run"], dtype=object))
         return cls(name=name or ship.name, ship=ship, condition=condition, rho=float(rho),
                    runs=table, inertia_corrected=bool(inertia_corrected),
                    rig_mass=float(rig_mass), path=path)
@@ -391,8 +391,15 @@ def _read_runs_csv(path: Path) -> tuple[pd.DataFrame, int]:
                 if not line.lstrip().startswith("#"):
                     break
                 comments += 1
-        frame = pd.read_csv(path, dtype=str, keep_default_na=False, skipinitialspace=True,
-                            skiprows=comments, encoding="utf-8-sig")
+        options = dict(keep_default_na=False, skipinitialspace=True, skiprows=comments,
+                       encoding="utf-8-sig")
+        # Fast path: the numeric columns parse as numbers. Anything else (an empty cell, a
+        # word) is read again as text, so that validation can quote the cell as written.
+        frame = pd.read_csv(path, dtype={"run": str, "test": str}, **options)
+        if not all(c in frame.columns and pd.api.types.is_numeric_dtype(frame[c])
+                   and np.isfinite(frame[c].to_numpy(dtype=float)).all()
+                   for c in NUMERIC_COLUMNS):
+            frame = pd.read_csv(path, dtype=str, **options)
     except pd.errors.EmptyDataError:
         raise CampaignError(f"{path}: empty file (expected a header row "
                             f"{','.join(REQUIRED_COLUMNS)} and one row a run)") from None
@@ -434,65 +441,77 @@ def _check_mass(ship: Ship, condition: LoadCondition, rho: float, source: str) -
             f"{100 * MASS_TOLERANCE:g} %): check the particulars", CampaignWarning, stacklevel=4)
 
 
-def _validate_runs(runs: pd.DataFrame, source: str, header_lines: int = 1) -> pd.DataFrame:
+def _validate_runs(runs: pd.DataFrame, source: str, header_lines: int = 1
+                   ) -> dict[str, np.ndarray]:
+    """The validated columns of a runs table (numbers as float arrays), in their order."""
     if not isinstance(runs, pd.DataFrame):
         raise CampaignError(f"{source}: runs must be a table (pandas DataFrame)")
+
     def _row_label(i: int) -> str:     # i: 0-based data row
         return f"row {i + 1} (line {i + 1 + header_lines})"
 
-    table = runs.reset_index(drop=True).copy()
-    table.columns = [str(c).strip() for c in table.columns]
-    missing = [c for c in REQUIRED_COLUMNS if c not in table.columns]
+    table = runs.reset_index(drop=True)
+    names = [str(c).strip() for c in table.columns]
+    missing = [c for c in REQUIRED_COLUMNS if c not in names]
     if missing:
         raise CampaignError(f"{source}: missing column{'s' if len(missing) > 1 else ''} "
                             f"{', '.join(missing)} (need {','.join(REQUIRED_COLUMNS)})")
     if len(table) == 0:
         raise CampaignError(f"{source}: no runs")
+    columns: dict[str, np.ndarray] = {
+        name: table.iloc[:, j].to_numpy() for j, name in enumerate(names)}
 
-    table["run"] = [str(v).strip() for v in table["run"]]
-    for i, run in enumerate(table["run"]):
-        if run == "" or run.lower() == "nan":
+    run = np.array([str(v).strip() for v in columns["run"]], dtype=object)
+    for i, r in enumerate(run):
+        if r == "" or r.lower() == "nan":
             raise CampaignError(f"{source}: {_row_label(i)}: run is empty")
+    columns["run"] = run
+    run_ids = pd.Series(run)
     for col in NUMERIC_COLUMNS:
-        table[col] = _numeric_column(table[col], col, table["run"], source, _row_label)
+        columns[col] = _numeric_column(pd.Series(columns[col]), col, run_ids, source,
+                                       _row_label)
 
-    tests = [str(v).strip().upper() for v in table["test"]]
+    raw_tests = columns["test"]
+    tests = np.array([str(v).strip().upper() for v in raw_tests], dtype=object)
     for i, test in enumerate(tests):
         if test not in TEST_TYPES:
-            raise CampaignError(f"{source}: {_row_label(i)} (run {table['run'][i]}): test is "
-                                f"{table['test'][i]!r}, not OTT or RAT")
-    table["test"] = tests
+            raise CampaignError(f"{source}: {_row_label(i)} (run {run[i]}): test is "
+                                f"{raw_tests[i]!r}, not OTT or RAT")
+    columns["test"] = tests
 
-    dup = table["run"].duplicated(keep=False)
+    dup = run_ids.duplicated(keep=False).to_numpy()
     if dup.any():
-        first = table["run"][dup].iloc[0]
-        rows = [_row_label(i) for i in np.flatnonzero(table["run"].to_numpy() == first)]
+        first = run[dup][0]
+        rows = [_row_label(i) for i in np.flatnonzero(run == first)]
         raise CampaignError(f"{source}: duplicate run id {first!r} in {' and '.join(rows)}")
 
+    U, beta_deg, r_prime = columns["U"], columns["beta_deg"], columns["r_prime"]
     checks = [
-        (table["U"] <= 0, "U is {v!r} m/s, must be positive", "U"),
-        (table["beta_deg"].abs() >= 90, "beta_deg is {v!r}, |beta| must be below 90 deg",
-         "beta_deg"),
-        ((table["test"] == "OTT") & (table["r_prime"] != 0),
-         "r_prime is {v!r} in an OTT run, must be 0", "r_prime"),
-        ((table["test"] == "RAT") & (table["r_prime"] == 0),
-         "r_prime is 0 in a RAT run (L/R of a rotating arm is never 0)", "r_prime"),
+        (U <= 0, "U is {v!r} m/s, must be positive", U),
+        (np.abs(beta_deg) >= 90, "beta_deg is {v!r}, |beta| must be below 90 deg", beta_deg),
+        ((tests == "OTT") & (r_prime != 0), "r_prime is {v!r} in an OTT run, must be 0",
+         r_prime),
+        ((tests == "RAT") & (r_prime == 0),
+         "r_prime is 0 in a RAT run (L/R of a rotating arm is never 0)", r_prime),
     ]
-    for bad, message, col in checks:
+    for bad, message, values in checks:
         if bad.any():
-            i = int(np.flatnonzero(bad.to_numpy())[0])
-            raise CampaignError(f"{source}: {_row_label(i)} (run {table['run'][i]}): "
-                                + message.format(v=float(table[col][i])))
-    return table.set_index("run", drop=False).rename_axis(None)
+            i = int(np.flatnonzero(bad)[0])
+            raise CampaignError(f"{source}: {_row_label(i)} (run {run[i]}): "
+                                + message.format(v=float(values[i])))
+    return columns
 
 
 def _numeric_column(column: pd.Series, name: str, run_ids: pd.Series, source: str,
-                    row_label: Callable[[int], str]) -> pd.Series:
-    values = pd.to_numeric(column, errors="coerce")
-    bad = ~np.isfinite(values.to_numpy(dtype=float))
+                    row_label: Callable[[int], str]) -> np.ndarray:
+    if pd.api.types.is_numeric_dtype(column) and not pd.api.types.is_bool_dtype(column):
+        values = column.to_numpy(dtype=float)
+    else:
+        values = pd.to_numeric(column, errors="coerce").to_numpy(dtype=float)
+    bad = ~np.isfinite(values)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raw = column.iloc[i]
         what = "empty" if str(raw).strip() == "" else f"{raw!r}, not a finite number"
         raise CampaignError(f"{source}: {row_label(i)} (run {run_ids.iloc[i]}): {name} is {what}")
-    return values.astype(float)
+    return values

@@ -182,17 +182,26 @@ def curve_domain(campaign: Campaign, n_beta: int = N_BETA) -> pd.DataFrame:
         ``r_prime, beta`` [rad], ``beta_deg`` [deg]; ``n_beta`` points per tested r' (one point
         when only one drift angle was run at that r').
     """
-    runs = campaign.runs
-    r = np.round(runs["r_prime"].to_numpy(), _R_DECIMALS)
-    b = runs["beta"].to_numpy()
-    parts = []
+    r, b = _domain_arrays(campaign, n_beta)
+    return pd.DataFrame({"r_prime": r, "beta": b, "beta_deg": np.rad2deg(b)})
+
+
+def _domain_arrays(campaign: Campaign, n_beta: int, *, pure_drift_only: bool = False
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """``(r', beta)`` of :func:`curve_domain` as arrays (only r' = 0 when asked)."""
+    r = np.round(campaign.runs["r_prime"].to_numpy(), _R_DECIMALS)
+    b = campaign.runs["beta"].to_numpy()
+    rs, bs = [], []
     for level in np.unique(r):
+        if pure_drift_only and level != 0:
+            continue
         at = b[r == level]
         grid = np.linspace(at.min(), at.max(), n_beta if at.max() > at.min() else 1)
-        parts.append(pd.DataFrame({"r_prime": float(level), "beta": grid}))
-    out = pd.concat(parts, ignore_index=True)
-    out["beta_deg"] = np.rad2deg(out["beta"].to_numpy())
-    return out
+        rs.append(np.full(grid.size, float(level)))
+        bs.append(grid)
+    if not rs:
+        return np.empty(0), np.empty(0)
+    return np.concatenate(rs), np.concatenate(bs)
 
 
 def force_curves(campaign: Campaign, reference: FitResult,
@@ -255,23 +264,26 @@ def force_curve_rms(campaign: Campaign, reference: FitResult,
         set gives).
     """
     estimates = _estimates(campaign, estimates)
-    curves = force_curves(campaign, reference, estimates, n_beta=n_beta)
+    drift_only = any(reference.form.term(n).r_order > 0 for n in reference.omitted)
+    curve_r, curve_b = _domain_arrays(campaign, n_beta, pure_drift_only=drift_only)
+    fitted = reference.predict(curve_b, curve_r)
     runs = campaign.runs
-    if any(reference.form.term(n).r_order > 0 for n in reference.omitted):
+    if drift_only:
         runs = runs[runs["r_prime"] == 0]
     b, r = runs["beta"].to_numpy(), runs["r_prime"].to_numpy()
     rows = []
     for set_name, est in estimates.items():
         model = REGISTRY[set_name].model
         at_runs = model_forces(model, est.values, b, r)
+        on_curves = model_forces(model, est.values, curve_b, curve_r)
         form = get_model(model)
         for eq in ("Y", "N"):
-            c = curves[(curves["set"] == set_name) & (curves["equation"] == eq)]
-            if c.empty:
+            col = f"{eq}_prime"
+            if col not in fitted.columns or curve_b.size == 0:
                 continue
-            measured = runs[f"{eq}_prime"].to_numpy()
+            measured = runs[col].to_numpy()
             span = float(measured.max() - measured.min())
-            rms = float(np.sqrt(np.mean((c["formula"] - c["fitted"]) ** 2)))
+            rms = float(np.sqrt(np.mean((on_curves[col] - fitted[col].to_numpy()) ** 2)))
             rms_runs = float(np.sqrt(np.mean((at_runs[f"{eq}_prime"] - measured) ** 2)))
             terms = form.equation_terms(eq)
             rows.append({
@@ -280,7 +292,7 @@ def force_curve_rms(campaign: Campaign, reference: FitResult,
                 "measured_range": span,
                 "relative": rms / span if span > 0 else math.nan,
                 "relative_runs": rms_runs / span if span > 0 else math.nan,
-                "n_curve_points": len(c), "n_runs": len(measured),
+                "n_curve_points": int(curve_b.size), "n_runs": len(measured),
                 "terms_given": f"{sum(t.name in est.values for t in terms)}/{len(terms)}"})
     columns = ["campaign", "set", "model", "equation", "reference", "rms", "rms_runs",
                "measured_range", "relative", "relative_runs", "n_curve_points", "n_runs",

@@ -420,7 +420,9 @@ def _unidentifiable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray
     keep = [j for j, t in enumerate(terms) if t.name not in problems]
     if keep:
         scaled = X[:, keep] / norms[keep]
-        _, s, vt = np.linalg.svd(scaled, full_matrices=True)
+        # the full V is needed only when there are fewer runs than terms (the U it would also
+        # build costs milliseconds at 100 runs)
+        _, s, vt = np.linalg.svd(scaled, full_matrices=scaled.shape[0] < scaled.shape[1])
         s_full = np.zeros(len(keep))
         s_full[: s.size] = s
         null = vt[s_full <= _RANK_TOLERANCE * max(s_full.max(), 1e-300)]

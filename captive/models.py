@@ -64,8 +64,11 @@ class Term:
         """The design-matrix column, sign included."""
         beta = np.asarray(beta, dtype=float)
         r_prime = np.asarray(r_prime, dtype=float)
-        return self.sign * np.broadcast_to(self.regressor(beta, r_prime), np.broadcast(
-            beta, r_prime).shape).astype(float)
+        values = np.asarray(self.regressor(beta, r_prime), dtype=float)
+        shape = np.broadcast_shapes(beta.shape, r_prime.shape)
+        if values.shape != shape:                     # a constant term, or one variable only
+            values = np.broadcast_to(values, shape)
+        return self.sign * values
 
 
 @dataclass(frozen=True)
