@@ -188,7 +188,21 @@ def window_statistics(series: Mapping[str, np.ndarray], window: Window,
 
     The standard error is ``std / sqrt(n_eff)`` with :func:`effective_sample_size`.
     A constant quantity (a header value) has std 0 and standard error 0.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index: the series' names; columns ``mean, std, sem, n, n_eff, unit``.
     """
+    names, mean, std, n_eff = _statistics(series, window)
+    return pd.DataFrame({"mean": mean, "std": std, "sem": std / np.sqrt(n_eff),
+                         "n": window.n_samples, "n_eff": n_eff,
+                         "unit": [(units or {}).get(k, "") for k in names]}, index=names)
+
+
+def _statistics(series: Mapping[str, np.ndarray], window: Window
+                ) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray]:
+    """Names, means, standard deviations and effective sample sizes over the window."""
     sl = slice(window.first, window.stop)
     n = window.n_samples
     names = list(series)
@@ -226,9 +240,7 @@ def window_statistics(series: Mapping[str, np.ndarray], window: Window,
         n_eff[distinct] = effective_sample_size(block)
         for i, j in same_as.items():
             n_eff[i] = n_eff[j]
-    return pd.DataFrame({"mean": mean, "std": std, "sem": std / np.sqrt(n_eff), "n": n,
-                         "n_eff": n_eff, "unit": [(units or {}).get(k, "") for k in names]},
-                        index=names)
+    return names, mean, std, n_eff
 
 
 # --- the steady window ----------------------------------------------------------------------------
@@ -438,24 +450,27 @@ def reduce_record(record: RawRecord, profile: str | Path | Profile | None = None
     steps.extend(kin_steps)
 
     # 7. statistics
-    stats = window_statistics({**si, **derived},
-                              window, {**units, "U": "m/s", "beta": "rad", "r": "rad/s",
-                                       "X": "N", "Y": "N", "N": "N m"})
+    names, mean, std, n_eff = _statistics({**si, **derived}, window)
+    sem_window = std / np.sqrt(n_eff)
     steps.append("statistics: mean, std (ddof 1), standard error std/sqrt(n_eff), n_eff from "
                  "the autocorrelation (Geyer initial monotone sequence)")
-
     # the zero readings' own uncertainty adds to the window's, in quadrature
     tare = _tare_errors(record, derived)
-    stats["sem_window"] = stats["sem"]
-    stats["sem_zero"] = [tare.get(q, 0.0) for q in stats.index]
-    stats["sem"] = np.hypot(stats["sem_window"], stats["sem_zero"])
+    sem_zero = np.array([tare.get(q, 0.0) for q in names])
+    sem = np.hypot(sem_window, sem_zero)
     if tare:
         steps.append("standard errors include the zero readings' standard errors (in "
                      "quadrature; gauges independent)")
+    all_units = {**units, "U": "m/s", "beta": "rad", "r": "rad/s", "X": "N", "Y": "N",
+                 "N": "N m"}
+    stats = pd.DataFrame({"mean": mean, "std": std, "sem": sem, "n": window.n_samples,
+                          "n_eff": n_eff, "unit": [all_units.get(q, "") for q in names],
+                          "sem_window": sem_window, "sem_zero": sem_zero}, index=names)
 
     # 8. quality flags
-    flags.extend(_quality(record, prof, window, speed, stats, time))
-    row = _row(record, test, window, stats, flags, length, mass, x_g, steps)
+    flags.extend(_quality(record, prof, window, speed, time))
+    values = {q: (mean[i], sem[i], std[i], n_eff[i]) for i, q in enumerate(names)}
+    row = _row(record, test, window, values, flags, length, mass, x_g, steps)
     return SteadyRun(run=record.run, test=test, path=src, window=window, statistics=stats,
                      flags=tuple(flags), steps=tuple(steps), row=row)
 
@@ -589,7 +604,7 @@ def _kinematics(record: RawRecord, si: Mapping[str, np.ndarray], shape: tuple[in
 
 
 def _quality(record: RawRecord, prof: Profile, window: Window, speed: np.ndarray,
-             stats: pd.DataFrame, time: np.ndarray) -> list[Flag]:
+             time: np.ndarray) -> list[Flag]:
     qual = prof.quality
     flags: list[Flag] = []
     if window.duration < qual["min_window"]:
@@ -648,11 +663,15 @@ def _quality(record: RawRecord, prof: Profile, window: Window, speed: np.ndarray
     return flags
 
 
-def _row(record: RawRecord, test: str, window: Window, stats: pd.DataFrame,
-         flags: Sequence[Flag], length: float | None, mass: float | None, x_g: float | None,
+def _row(record: RawRecord, test: str, window: Window,
+         values: Mapping[str, tuple[float, float, float, float]], flags: Sequence[Flag],
+         length: float | None, mass: float | None, x_g: float | None,
          steps: list[str]) -> dict[str, Any]:
-    mean, sem, std = stats["mean"], stats["sem"], stats["std"]
-    U, beta, r = float(mean["U"]), float(mean["beta"]), float(mean["r"])
+    """The run as a table row; ``values``: quantity -> (mean, sem, std, n_eff)."""
+    mean = {q: float(v[0]) for q, v in values.items()}
+    sem = {q: float(v[1]) for q, v in values.items()}
+    std = {q: float(v[2]) for q, v in values.items()}
+    U, beta, r = mean["U"], mean["beta"], mean["r"]
     if test == "OTT":
         r_prime = 0.0
     elif length is not None:
@@ -667,9 +686,9 @@ def _row(record: RawRecord, test: str, window: Window, stats: pd.DataFrame,
         "X_sd": float(std["X"]), "Y_sd": float(std["Y"]), "N_sd": float(std["N"]),
         "r": r, "R": U / r if r != 0 else float("inf"),
     }
-    if "rudder_angle" in mean.index:
+    if "rudder_angle" in mean:
         row["rudder_deg"] = math.degrees(float(mean["rudder_angle"]))
-    if "propeller_rate" in mean.index:
+    if "propeller_rate" in mean:
         row["rps"] = float(mean["propeller_rate"])
     if mass is not None and length is not None and x_g is not None:
         X_H, Y_H, N_H = remove_rigid_body_inertia(row["X"], row["Y"], row["N"], U, beta,
@@ -680,7 +699,7 @@ def _row(record: RawRecord, test: str, window: Window, stats: pd.DataFrame,
                      "(captive.inertia)")
     row.update({"window_start": window.start, "window_end": window.end,
                 "window_method": window.method, "n_samples": window.n_samples,
-                "n_eff_Y": float(stats.loc["Y", "n_eff"]),
+                "n_eff_Y": float(values["Y"][3]),
                 "flags": " ".join(dict.fromkeys(f.code for f in flags)),
                 "flag_details": "; ".join(str(f) for f in flags),
                 "file": Path(record.path).name})
