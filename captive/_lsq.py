@@ -130,6 +130,38 @@ def loo_residuals(problem: EquationProblem) -> np.ndarray:
     n = problem.n
     if problem.p == 0:
         return problem.y.copy()
+    if len(problem.stages) == 1 and np.asarray(problem.stages[0][0]).size == problem.p:
+        return _loo_joint(problem)
     counts = 1.0 - np.eye(n)
     theta = batched_estimates(problem, counts)
     return problem.y - np.einsum("ij,ij->i", problem.X, theta)
+
+
+def _loo_joint(problem: EquationProblem) -> np.ndarray:
+    """Leave-one-out residuals of a one-stage fit from the hat matrix: e_i / (1 - h_ii).
+
+    Exact for (weighted) least squares, and O(n p^2) instead of n refits.
+    """
+    cols, rows = problem.stages[0]
+    cols = np.asarray(cols, dtype=int)
+    in_stage = np.zeros(problem.n, dtype=bool)
+    in_stage[rows] = True
+    w = np.where(in_stage, problem.weights, 0.0)
+    active = w > 0
+    X = problem.X[:, cols]
+    sw = np.sqrt(w[active])
+    A = X[active] * sw[:, None]
+    G = A.T @ A
+    out = np.full(problem.n, np.nan)
+    if not _solvable(G[None])[0]:
+        return out
+    G_inv = np.linalg.inv(G)
+    theta = G_inv @ (A.T @ (sw * problem.y[active]))
+    resid = problem.y - X @ theta
+    h = np.einsum("ij,jk,ik->i", A, G_inv, A)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        loo = resid[active] / (1.0 - h)
+    loo[h > 1.0 - 1e-10] = np.nan           # leaving this run out makes the design singular
+    out[active] = loo
+    out[~active] = resid[~active]           # not in the fit: its ordinary residual
+    return out

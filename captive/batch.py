@@ -67,7 +67,7 @@ class CampaignOutcome:
     name: str = ""
     error: str = ""
     warnings: tuple[str, ...] = ()
-    rows: tuple[dict[str, Any], ...] = ()
+    rows: dict[str, list[Any]] = field(default_factory=dict)    # coefficient table, by column
     files: tuple[str, ...] = ()
     seconds: float = 0.0
 
@@ -156,7 +156,7 @@ def run_campaign(job: CampaignJob) -> CampaignOutcome:
         if state.get("hash") == digest:
             return CampaignOutcome(job.relative, "skipped", name=state.get("name", ""),
                                    warnings=tuple(state.get("warnings", ())),
-                                   rows=tuple(state.get("rows", ())),
+                                   rows=dict(state.get("rows", {})),
                                    files=tuple(str(p) for p in expected),
                                    seconds=time.perf_counter() - start)
     with warnings.catch_warnings(record=True) as caught:
@@ -181,10 +181,10 @@ def run_campaign(job: CampaignJob) -> CampaignOutcome:
                 error=_one_line(f"{src}: internal error {type(exc).__name__}: {exc} "
                                 f"(at {Path(where.filename).name}:{where.lineno})"),
                 seconds=time.perf_counter() - start)
-    records = tuple({"path": job.relative, **r} for r in rows.to_dict(orient="records"))
+    records = {"path": [job.relative] * len(rows), **rows.to_dict(orient="list")}
     notes = tuple(_one_line(str(w.message)) for w in caught)
     state = {"hash": digest, "name": campaign.name, "warnings": list(notes),
-             "rows": list(records)}
+             "rows": records}
     atomic_write_bytes(state_path, json.dumps(state, allow_nan=True).encode(), fsync=False,
                        tmp_dir=job.tmp_dir)
     return CampaignOutcome(job.relative, "ok", name=campaign.name, warnings=notes, rows=records,
@@ -304,8 +304,19 @@ def _worker_init() -> None:
 
 
 def _batch_tables(outcomes: Sequence[CampaignOutcome]) -> tuple[pd.DataFrame, pd.DataFrame]:
-    rows = [r for o in outcomes if o.status != "failed" for r in o.rows]
-    coefficients = pd.DataFrame(rows)
+    columns: dict[str, list[Any]] = {}
+    n = 0
+    for o in outcomes:
+        if o.status == "failed" or not o.rows:
+            continue
+        size = len(next(iter(o.rows.values())))
+        for name in o.rows:
+            if name not in columns:                   # a column new in this campaign
+                columns[name] = [None] * n
+        for name, values in columns.items():
+            values.extend(o.rows.get(name, [None] * size))
+        n += size
+    coefficients = pd.DataFrame(columns)
     failures = pd.DataFrame([{"path": o.relative, "error": o.error} for o in outcomes
                              if o.status == "failed"], columns=["path", "error"])
     return coefficients, failures

@@ -20,6 +20,7 @@ import tomllib
 import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -149,11 +150,11 @@ class Campaign:
     def n_runs(self) -> int:
         return len(self.runs)
 
-    @property
+    @cached_property
     def has_rat(self) -> bool:
-        return bool((self.runs["test"] == "RAT").any())
+        return bool((self.runs["test"].to_numpy() == "RAT").any())
 
-    @property
+    @cached_property
     def inertia_removed(self) -> str:
         """What rigid-body inertia was taken out of the readings, in words."""
         if not self.has_rat:

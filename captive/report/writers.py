@@ -56,26 +56,40 @@ def _flatten(meta: Mapping[str, Any], prefix: str = "") -> Iterable[tuple[str, A
 
 def _column_values(column: pd.Series) -> list[Any]:
     values = column.tolist()                       # numpy scalars -> Python scalars
-    if pd.api.types.is_float_dtype(column.dtype):
+    kind = column.dtype.kind
+    if kind == "f":
         return [None if v != v or v in (math.inf, -math.inf) else v for v in values]
-    if pd.api.types.is_string_dtype(column.dtype) and all(type(v) is str for v in values):
+    if kind in "iub":
+        return values
+    if all(type(v) is str for v in values):
         return values
     return [to_plain(v) for v in values]
 
 
-def _records(table: pd.DataFrame) -> list[dict[str, Any]]:
+Plain = Mapping[str, list[list[Any]]]
+
+
+def plain_columns(report: Report) -> dict[str, list[list[Any]]]:
+    """Every table's columns as lists of plain values (shared by the JSON and CSV writers)."""
+    return {name: [_column_values(t[c]) for c in t.columns] for name, t in report.tables.items()}
+
+
+def _records(table: pd.DataFrame, columns: list[list[Any]] | None = None
+             ) -> list[dict[str, Any]]:
     names = [str(c) for c in table.columns]
-    columns = [_column_values(table[c]) for c in table.columns]
+    if columns is None:
+        columns = [_column_values(table[c]) for c in table.columns]
     return [dict(zip(names, row, strict=True)) for row in zip(*columns, strict=True)]
 
 
 # --- JSON ---------------------------------------------------------------------------------------
 
-def render_json(report: Report) -> bytes:
+def render_json(report: Report, plain: Plain | None = None) -> bytes:
     payload = {"schema": f"captive.{report.kind}-report",
                "schema_version": report.meta.get("schema_version"),
                "kind": report.kind, "title": report.title, "meta": to_plain(report.meta),
-               "tables": {name: _records(t) for name, t in report.tables.items()},
+               "tables": {name: _records(t, plain[name] if plain else None)
+                          for name, t in report.tables.items()},
                "notes": list(report.notes)}
     return (json.dumps(payload, allow_nan=False) + "\n").encode()
 
@@ -95,7 +109,7 @@ def _csv_value(value: Any) -> str:
     return _csv_value(value) if isinstance(value, float) else str(value)
 
 
-def render_csv(report: Report) -> bytes:
+def render_csv(report: Report, plain: Plain | None = None) -> bytes:
     """Long-format tidy CSV: ``section,item,field,value``, one value a row.
 
     ``meta`` rows carry the metadata (item: the key path); each table's rows carry its cells,
@@ -111,7 +125,7 @@ def render_csv(report: Report) -> bytes:
         if not len(table.columns):
             continue
         fields = [str(c) for c in table.columns]
-        columns = [_column_values(table[c]) for c in table.columns]
+        columns = plain[name] if plain else [_column_values(table[c]) for c in table.columns]
         key = fields.index("name") if "name" in fields else 0
         prefix = columns[fields.index("set")] if "set" in fields and "name" in fields else None
         for i, row in enumerate(zip(*columns, strict=True)):
@@ -315,11 +329,13 @@ FORMATS: dict[str, tuple[str, Callable[[Report], bytes]]] = {
 }
 
 
-def render(report: Report, fmt: str) -> bytes:
-    try:
-        return FORMATS[fmt][1](report)
-    except KeyError:
-        raise CaptiveError(f"unknown report format {fmt!r}; use {', '.join(FORMATS)}") from None
+def render(report: Report, fmt: str, *, plain: Plain | None = None) -> bytes:
+    """The report in one format, as bytes (``plain``: :func:`plain_columns`, if made)."""
+    if fmt not in FORMATS:
+        raise CaptiveError(f"unknown report format {fmt!r}; use {', '.join(FORMATS)}")
+    if fmt in ("json", "csv"):
+        return FORMATS[fmt][1](report, plain)  # type: ignore[call-arg]
+    return FORMATS[fmt][1](report)
 
 
 def write_report(report: Report, directory: str | Path, stem: str,
@@ -330,11 +346,11 @@ def write_report(report: Report, directory: str | Path, stem: str,
     Each file is renamed into place complete, so a killed process leaves the old file or the
     new one; ``fsync=True`` also survives a power cut, at a few milliseconds a file.
     """
-    paths = []
+    formats = list(formats)
     for fmt in formats:
-        ext = FORMATS[fmt][0] if fmt in FORMATS else None
-        if ext is None:
+        if fmt not in FORMATS:
             raise CaptiveError(f"unknown report format {fmt!r}; use {', '.join(FORMATS)}")
-        paths.append(atomic_write_bytes(Path(directory) / f"{stem}{ext}", render(report, fmt),
-                                        fsync=fsync, tmp_dir=tmp_dir))
-    return paths
+    plain = plain_columns(report) if {"json", "csv"} <= set(formats) else None
+    return [atomic_write_bytes(Path(directory) / f"{stem}{FORMATS[fmt][0]}",
+                               render(report, fmt, plain=plain), fsync=fsync, tmp_dir=tmp_dir)
+            for fmt in formats]
