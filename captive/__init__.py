@@ -6,6 +6,10 @@
 >>> result.coefficients                                          # doctest: +SKIP
 """
 
+__version__ = "0.1.0"          # before the imports: submodules read it
+
+from .analysis import CampaignAnalysis, analyse
+from .bootstrap import bootstrap
 from .campaign import Campaign, LoadCondition, Ship, load_campaign
 from .conventions import Conventions
 from .errors import (
@@ -17,13 +21,16 @@ from .errors import (
     RecordError,
 )
 from .fit import FitResult, check_identifiability, fit
+from .io import read_record
+from .io.profile import load_profile
 from .models import MODELS, ModelForm, Term, get_model
-
-__version__ = "0.1.0"
+from .reduce import reduce_directory, reduce_record
+from .selection import compare_models
 
 __all__ = [
     "MODELS",
     "Campaign",
+    "CampaignAnalysis",
     "CampaignError",
     "CampaignWarning",
     "CaptiveError",
@@ -36,8 +43,15 @@ __all__ = [
     "RecordError",
     "Ship",
     "Term",
+    "analyse",
+    "bootstrap",
     "check_identifiability",
+    "compare_models",
     "fit",
     "get_model",
     "load_campaign",
+    "load_profile",
+    "read_record",
+    "reduce_directory",
+    "reduce_record",
 ]

@@ -483,7 +483,7 @@ def _validate_runs(runs: pd.DataFrame, source: str, header_lines: int = 1
     dup = run_ids.duplicated(keep=False).to_numpy()
     if dup.any():
         first = run[dup][0]
-        rows = [_row_label(i) for i in np.flatnonzero(run == first)]
+        rows = [_row_label(int(i)) for i in np.flatnonzero(run == first)]
         raise CampaignError(f"{source}: duplicate run id {first!r} in {' and '.join(rows)}")
 
     U, beta_deg, r_prime = columns["U"], columns["beta_deg"], columns["r_prime"]

@@ -126,10 +126,10 @@ def render_csv(report: Report, plain: Plain | None = None) -> bytes:
             continue
         fields = [str(c) for c in table.columns]
         columns = plain[name] if plain else [_column_values(table[c]) for c in table.columns]
-        key = fields.index("name") if "name" in fields else 0
+        at = fields.index("name") if "name" in fields else 0
         prefix = columns[fields.index("set")] if "set" in fields and "name" in fields else None
         for i, row in enumerate(zip(*columns, strict=True)):
-            item = str(row[key]) if prefix is None else f"{prefix[i]}/{row[key]}"
+            item = str(row[at]) if prefix is None else f"{prefix[i]}/{row[at]}"
             writer.writerows([name, item, f, _csv_value(v)]
                              for f, v in zip(fields, row, strict=True))
     for i, note in enumerate(report.notes):
