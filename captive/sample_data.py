@@ -46,7 +46,13 @@ import numpy as np
 import pandas as pd
 
 from .atomic import atomic_write_bytes, atomic_write_text
-from .conventions import force_scale, mass_scale
+from .conventions import (
+    drift_angle,
+    force_scale,
+    mass_scale,
+    velocities,
+    yaw_rate_prime,
+)
 from .formulas.inoue1981 import linear_derivatives
 from .inertia import rigid_body_inertia
 from .models import MODELS
@@ -738,11 +744,11 @@ def raw_runs(spec: SampleSpec, facility: RawFacility) -> pd.DataFrame:
     c = facility.x_pivot * np.where(radius != 0, 1.0 / np.where(radius != 0, radius, 1.0), 0.0)
     beta_p = np.deg2rad(np.round(np.rad2deg(beta_nominal - np.arcsin(c * np.cos(beta_nominal))),
                                  1))
-    u = speed_p * np.cos(beta_p)
-    v = -speed_p * np.sin(beta_p) - facility.x_pivot * r
+    u, v = velocities(speed_p, beta_p)
+    v = v - facility.x_pivot * r                       # sway velocity at midship
     speed = np.hypot(u, v)
-    beta = np.arctan2(-v, u)
-    r_prime = r * spec.L / speed
+    beta = drift_angle(u, v)
+    r_prime = yaw_rate_prime(r, spec.L, speed)
     clean = truth_forces(spec.truth, beta, r_prime)
     noisy = {eq: v + spec.scatter * np.ptp(v) * rng.standard_normal(n) for eq, v in clean.items()}
     f = force_scale("L*d", spec.rho, spec.L, spec.d_m, speed)
