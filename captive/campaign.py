@@ -31,12 +31,15 @@ from .conventions import Conventions, mass_scale, nondimensionalise
 from .errors import CampaignError, CampaignWarning
 from .inertia import remove_rigid_body_inertia
 
-__all__ = ["Campaign", "LoadCondition", "Ship", "load_campaign", "REQUIRED_COLUMNS"]
+__all__ = ["Campaign", "LoadCondition", "Ship", "load_campaign", "nominal_levels",
+           "REQUIRED_COLUMNS", "R_PRIME_TOLERANCE", "BETA_DEG_TOLERANCE"]
 
 REQUIRED_COLUMNS = ("run", "test", "U", "beta_deg", "r_prime", "X", "Y", "N")
 NUMERIC_COLUMNS = ("U", "beta_deg", "r_prime", "X", "Y", "N")
 TEST_TYPES = ("OTT", "RAT")
 MASS_TOLERANCE = 0.02          # relative disagreement of mass and rho C_B L B d_m that warns
+R_PRIME_TOLERANCE = 0.02       # r' within this of each other: one tested yaw rate
+BETA_DEG_TOLERANCE = 0.5       # drift angles within this [deg]: one tested drift angle
 
 # The keys campaign.toml knows: table -> {key: (type, required)}. Unknown keys warn (typos).
 _SCHEMA: dict[str, dict[str, tuple[type, bool]]] = {
@@ -48,6 +51,26 @@ _SCHEMA: dict[str, dict[str, tuple[type, bool]]] = {
     "records": {"inertia_corrected": (bool, False), "rig_mass": (float, False),
                 "runs": (str, False), "raw": (str, False), "profile": (str, False)},
 }
+
+
+def nominal_levels(values: Any, tolerance: float) -> np.ndarray:
+    """Each value's tested level: the median of the values within ``tolerance`` of a neighbour.
+
+    Reduced raw records give r' = 0.1992, 0.2003, ... for a yaw rate set to 0.2; the levels group
+    them (for plots and force-curve domains) without touching the values fitted. Exact zeros
+    (OTT runs, beta = 0) stay a level of their own.
+    """
+    v = np.asarray(values, dtype=float)
+    out = np.zeros_like(v)
+    for mask in (v < 0, v > 0):
+        idx = np.flatnonzero(mask)
+        if idx.size == 0:
+            continue
+        order = idx[np.argsort(v[idx])]
+        breaks = np.flatnonzero(np.diff(v[order]) > tolerance) + 1
+        for group in np.split(order, breaks):
+            out[group] = np.median(v[group])      # exact when the values are equal
+    return out
 
 
 @dataclass(frozen=True)

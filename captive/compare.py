@@ -42,7 +42,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from .campaign import Campaign, load_campaign
+from .campaign import R_PRIME_TOLERANCE, Campaign, load_campaign, nominal_levels
 from .errors import CampaignError, CaptiveError
 from .fit import FitResult, fit
 from .formulas import (
@@ -63,7 +63,6 @@ __all__ = ["Comparison", "KIJIMA_REGRESSIONS", "coefficient_table", "compare",
            "trim_ratios"]
 
 N_BETA = 41                 # points of a force curve between the extreme tested drift angles
-_R_DECIMALS = 6             # r' values equal to 6 decimals are one tested yaw rate
 _DRAFT_MATCH = 0.05         # an even-keel partner's mean draft within 5 % of the trimmed one's
 
 #: Hull-form parameters of the regressions (DOMAIN.md section 5), by column name.
@@ -189,7 +188,7 @@ def curve_domain(campaign: Campaign, n_beta: int = N_BETA) -> pd.DataFrame:
 def _domain_arrays(campaign: Campaign, n_beta: int, *, pure_drift_only: bool = False
                    ) -> tuple[np.ndarray, np.ndarray]:
     """``(r', beta)`` of :func:`curve_domain` as arrays (only r' = 0 when asked)."""
-    r = np.round(campaign.runs["r_prime"].to_numpy(), _R_DECIMALS)
+    r = nominal_levels(campaign.runs["r_prime"].to_numpy(), R_PRIME_TOLERANCE)
     b = campaign.runs["beta"].to_numpy()
     rs, bs = [], []
     for level in np.unique(r):

@@ -192,3 +192,14 @@ def test_from_runs_in_memory_matches_disk(good):
         synth.runs(), ship=disk.ship, condition=disk.condition, rho=1000.0, name="H-full")
     assert_allclose(mem.runs["Y_prime"], disk.runs["Y_prime"], rtol=1e-12)
     assert mem.path is None and mem.name == "H-full"
+
+
+def test_nominal_levels_group_reduced_yaw_rates_and_keep_zero_apart():
+    from captive.campaign import nominal_levels
+
+    r = np.array([0.0, 0.1992, 0.2003, 0.0, 0.3981, 0.4014, -0.2, -0.2008, 0.8])
+    levels = nominal_levels(r, 0.02)
+    assert_allclose(levels, [0.0, 0.19975, 0.19975, 0.0, 0.39975, 0.39975, -0.2004, -0.2004,
+                             0.8])
+    assert len(set(levels)) == 5
+    assert_allclose(nominal_levels([0.2, 0.4, 0.6], 0.02), [0.2, 0.4, 0.6])   # untouched

@@ -113,3 +113,14 @@ def test_figure_png_is_reproducible(fitted):
     a = plot.figure_png(plot.campaign_figure(r, c))
     b = plot.figure_png(plot.campaign_figure(r, c))
     assert a == b and a[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_reduced_yaw_rates_a_little_off_their_setting_form_one_curve_each(fitted):
+    c, r = fitted
+    runs = c.runs.copy()
+    rat = (runs["test"] == "RAT").to_numpy()
+    jitter = np.random.default_rng(1).uniform(-0.003, 0.003, rat.sum())
+    runs.loc[rat, "r_prime"] = runs.loc[rat, "r_prime"] + jitter      # as reduced records give
+    c2 = captive.Campaign(c.name, c.ship, c.condition, c.rho, runs, inertia_corrected=True)
+    ax = plot.force_curves(r, c2, equation="N")
+    assert len(ax.containers) == 5 and _points(ax) == c.n_runs

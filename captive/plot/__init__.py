@@ -15,7 +15,7 @@ import pandas as pd
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from ..campaign import Campaign
+from ..campaign import BETA_DEG_TOLERANCE, R_PRIME_TOLERANCE, Campaign, nominal_levels
 from ..conventions import force_scale, moment_scale
 from ..fit import RESPONSE, FitResult
 from ..models import get_model
@@ -99,7 +99,7 @@ def force_curves(result: FitResult, campaign: Campaign, *, equation: str = "Y",
     y = runs[RESPONSE[equation]].to_numpy()
     se = _measured_se(campaign, equation)
     if against == "beta":
-        groups = np.round(runs["r_prime"].to_numpy(), 4)
+        groups = nominal_levels(runs["r_prime"].to_numpy(), R_PRIME_TOLERANCE)
         x_meas = runs["beta_deg"].to_numpy()
         left_out = any(result.form.term(n).r_order > 0 for n in result.omitted
                        if n in result.form.names)
@@ -107,7 +107,8 @@ def force_curves(result: FitResult, campaign: Campaign, *, equation: str = "Y",
             groups = np.where(groups == 0, 0.0, np.nan)
     elif against == "r":
         rat = (runs["test"] == "RAT").to_numpy()
-        groups = np.where(rat, np.round(runs["beta_deg"].to_numpy(), 3), np.nan)
+        groups = np.where(rat, nominal_levels(runs["beta_deg"].to_numpy(), BETA_DEG_TOLERANCE),
+                          np.nan)
         x_meas = runs["r_prime"].to_numpy()
     else:
         raise ValueError(f"against must be 'beta' or 'r', not {against!r}")
@@ -115,7 +116,7 @@ def force_curves(result: FitResult, campaign: Campaign, *, equation: str = "Y",
     colours = plt.get_cmap("viridis")(np.linspace(0.0, 0.85, max(len(levels), 1)))
     for level, colour in zip(levels, colours, strict=False):
         sel = groups == level
-        label = f"r' = {level:g}" if against == "beta" else f"beta = {level:g} deg"
+        label = f"r' = {level:.3g}" if against == "beta" else f"beta = {level:.3g} deg"
         ax.errorbar(x_meas[sel], y[sel], yerr=None if se is None else 1.96 * se[sel], fmt="o",
                     ms=4, color=colour, label=label, capsize=2)
         lo, hi = x_meas[sel].min(), x_meas[sel].max()

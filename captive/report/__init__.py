@@ -18,6 +18,7 @@ import pandas as pd
 
 from .. import __version__
 from ..analysis import CampaignAnalysis
+from ..campaign import R_PRIME_TOLERANCE, nominal_levels
 from ..formulas import REGISTRY
 
 __all__ = ["Report", "SCHEMA_VERSION", "batch_report", "campaign_report", "coefficient_rows",
@@ -127,7 +128,8 @@ def campaign_report(analysis: CampaignAnalysis, *,
                  "n_rat": int(tests.get("RAT", 0)),
                  "beta_deg_range": [float(c.runs["beta_deg"].min()),
                                     float(c.runs["beta_deg"].max())],
-                 "r_prime_values": sorted({round(float(v), 6) for v in rat["r_prime"]})},
+                 "r_prime_values": sorted({round(float(v), 4) for v in nominal_levels(
+                     rat["r_prime"].to_numpy(), R_PRIME_TOLERANCE)})},
         "omitted": dict(r.omitted),
     }
     diagnostics = r.diagnostics.reset_index(names="equation")
