@@ -89,7 +89,6 @@ def _parser() -> argparse.ArgumentParser:
                    "holding one without runs.csv) of a ship in one condition")
     m.add_argument("--json", metavar="FILE|-", help="write JSON to FILE, or to stdout with '-'")
 
-    # --- compare (captive.compare, captive.stability) ---
     c = sub.add_parser("compare", help="compare fitted derivatives and force curves with the "
                        "approximate formulae; across campaigns, against k, hull form and trim")
     c.add_argument("paths", nargs="+", metavar="PATH",
@@ -98,8 +97,6 @@ def _parser() -> argparse.ArgumentParser:
                    help="model form whose fit stands for the measured curves (default: "
                    "inoue1981)")
     c.add_argument("--json", metavar="FILE|-", help="write JSON to FILE, or to stdout with '-'")
-    # --- end compare ---
-    # --- reduce (captive.reduce) ---
     rd = sub.add_parser("reduce", help="reduce a folder of raw time-series records to steady "
                         "runs (runs.csv layout, with standard errors and quality flags)")
     rd.add_argument("raw_dir", metavar="RAW_DIR", help="folder of raw records")
@@ -109,7 +106,6 @@ def _parser() -> argparse.ArgumentParser:
                     "step taken to FILE with .steps.json; default: the table to stdout")
     rd.add_argument("--length", type=float, metavar="L", help="model length L [m], for "
                     "r' = r L / U of rotating-arm runs")
-    # --- end reduce ---
     return p
 
 
