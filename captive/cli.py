@@ -338,7 +338,6 @@ _COMMANDS = {"fit": _cmd_fit, "formulas": _cmd_formulas, "refit": _cmd_refit}
 _COMMANDS["compare-models"] = _cmd_compare_models
 
 
-# --- compare (captive.compare, captive.stability) ---
 def _cmd_compare(args: argparse.Namespace) -> int:
     from .compare import (
         compare,
@@ -379,10 +378,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 _COMMANDS["compare"] = _cmd_compare
-# --- end compare ---
 
 
-# --- reduce (captive.reduce) ---
 def _cmd_reduce(args: argparse.Namespace) -> int:
     from pathlib import Path
 
@@ -409,7 +406,6 @@ def _cmd_reduce(args: argparse.Namespace) -> int:
 
 
 _COMMANDS["reduce"] = _cmd_reduce
-# --- end reduce ---
 
 
 if __name__ == "__main__":  # pragma: no cover
