@@ -106,6 +106,8 @@ def _parser() -> argparse.ArgumentParser:
                     "step taken to FILE with .steps.json; default: the table to stdout")
     rd.add_argument("--length", type=float, metavar="L", help="model length L [m], for "
                     "r' = r L / U of rotating-arm runs")
+    rd.add_argument("--skip-bad", action="store_true", help="leave out records that cannot "
+                    "be read or reduced (each is listed as a warning) instead of stopping")
     return p
 
 
@@ -387,7 +389,8 @@ def _cmd_reduce(args: argparse.Namespace) -> int:
 
     if args.length is not None and not args.length > 0:
         raise _UsageError(f"captive reduce: --length must be positive, not {args.length}")
-    reduction = reduce_directory(args.raw_dir, args.profile, length=args.length)
+    reduction = reduce_directory(args.raw_dir, args.profile, length=args.length,
+                                 skip_bad=args.skip_bad)
     text = reduction.table.to_csv(index=False, lineterminator="\n")
     if not args.out:
         sys.stdout.write(text)

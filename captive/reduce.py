@@ -164,12 +164,15 @@ class Reduction:
         :func:`reduce_directory`).
     profile : str
     source : str
+    skipped : tuple of (str, str)
+        ``(file, error)`` of each record left out with ``skip_bad=True``.
     """
 
     runs: tuple[SteadyRun, ...]
     table: pd.DataFrame = field(repr=False)
     profile: str
     source: str
+    skipped: tuple[tuple[str, str], ...] = ()
 
     @property
     def flagged(self) -> tuple[SteadyRun, ...]:
@@ -177,7 +180,8 @@ class Reduction:
 
     def to_dict(self) -> dict[str, Any]:
         return {"source": self.source, "profile": self.profile, "flag_codes": FLAG_CODES,
-                "runs": [r.to_dict() for r in self.runs]}
+                "runs": [r.to_dict() for r in self.runs],
+                "skipped": [{"file": f, "error": e} for f, e in self.skipped]}
 
 
 # --- statistics ---------------------------------------------------------------------------------
@@ -710,8 +714,12 @@ def _row(record: RawRecord, test: str, window: Window,
 
 def reduce_directory(raw_dir: str | Path, profile: str | Path | Profile | None = None, *,
                      length: float | None = None, mass: float | None = None,
-                     x_g: float | None = None) -> Reduction:
+                     x_g: float | None = None, skip_bad: bool = False) -> Reduction:
     """Reduce every raw record of a folder to a steady run.
+
+    With ``skip_bad`` a record that cannot be read or reduced is left out, listed in
+    ``Reduction.skipped`` and in a :class:`RecordWarning`, and the others are kept; by default
+    it is an error.
 
     Parameters
     ----------
@@ -752,12 +760,25 @@ def reduce_directory(raw_dir: str | Path, profile: str | Path | Profile | None =
                           f"{prof.path})")
     runs: list[SteadyRun] = []
     seen: dict[str, str] = {}
+    skipped: list[tuple[str, str]] = []
     for path in files:
-        run = reduce_record(read_record(path, prof), prof, length=length, mass=mass, x_g=x_g)
+        try:
+            run = reduce_record(read_record(path, prof), prof, length=length, mass=mass,
+                                x_g=x_g)
+        except RecordError as exc:
+            if not skip_bad:
+                raise
+            skipped.append((str(path), str(exc)))
+            continue
         if run.run in seen:
             raise RecordError(f"{path}: run id {run.run!r} is also the run id of {seen[run.run]}")
         seen[run.run] = str(path)
         runs.append(run)
+    if skipped:
+        warnings.warn(f"{raw_dir}: {len(skipped)} of {len(files)} records skipped: "
+                      + "; ".join(error for _, error in skipped), RecordWarning, stacklevel=2)
+    if not runs:
+        raise RecordError(f"{raw_dir}: no record could be reduced ({len(skipped)} skipped)")
     table = pd.DataFrame([r.row for r in runs])
     flagged = [r for r in runs if r.flags]
     if flagged:
@@ -768,4 +789,5 @@ def reduce_directory(raw_dir: str | Path, profile: str | Path | Profile | None =
     if length is None and (table["test"] == "RAT").any():
         warnings.warn(f"{raw_dir}: RAT runs have r_prime NaN: give the model length L to "
                       "compute r' = r L / U", RecordWarning, stacklevel=2)
-    return Reduction(runs=tuple(runs), table=table, profile=prof.name, source=str(raw_dir))
+    return Reduction(runs=tuple(runs), table=table, profile=prof.name, source=str(raw_dir),
+                     skipped=tuple(skipped))
