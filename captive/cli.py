@@ -320,9 +320,13 @@ class _ProgressBar:
 
     def __call__(self, outcome: Any, done: int, total: int) -> None:
         if self._bar is None:
+            import shutil
+
             from tqdm import tqdm
 
-            self._bar = tqdm(total=total, unit="campaign", file=sys.stderr)
+            width = shutil.get_terminal_size((100, 20)).columns     # 100 when it says 0
+            self._bar = tqdm(total=total, unit="campaign", file=sys.stderr,
+                             ncols=min(width, 120))
         self._bar.set_postfix_str(outcome.relative[-30:], refresh=False)
         self._bar.update(1)
 
