@@ -193,10 +193,44 @@ def run_campaign(job: CampaignJob) -> CampaignOutcome:
 
 
 def _figures(analysis: Any) -> dict[str, bytes]:
+    """The campaign report's figure: force curves with the Kijima 1990 formula curves."""
     from .plot import campaign_figure, figure_png
 
-    fig = campaign_figure(analysis.result, analysis.campaign)
-    return {f"{analysis.campaign.name}: force curves and residuals": figure_png(fig)}
+    formulas = {}
+    if "kijima1990" in analysis.formulas:       # the registered set with non-linear terms
+        formulas["Kijima 1990 formula"] = ("kijima1990", analysis.formulas["kijima1990"].values)
+    fig = campaign_figure(analysis.result, analysis.campaign, formulas=formulas)
+    return {f"{analysis.campaign.name}: force curves (fit with its 95 % band; dashed: "
+            "Kijima 1990 formula) and residuals": figure_png(fig)}
+
+
+def _batch_figures(analyses: dict[str, pd.DataFrame]) -> dict[str, bytes]:
+    """The batch report's figures: linear derivatives against k, trimmed/even-keel ratios."""
+    import matplotlib.pyplot as plt
+
+    from .compare import eq_4_22_lines, k_lines
+    from .plot import derivative_vs_k, figure_png, trim_ratios
+
+    figures: dict[str, bytes] = {}
+    names = ("Yb", "Yr", "Nb", "Nr")
+    linear = analyses.get("linear_derivatives")
+    if linear is not None and not linear.empty:
+        fig, axes = plt.subplots(2, 2, figsize=(12, 9), layout="constrained")
+        even = linear[linear["trim_ratio"] == 0]
+        lines = k_lines()
+        for name, ax in zip(names, axes.ravel(), strict=True):
+            derivative_vs_k(even, name, ax=ax, lines=[lines[name]] if name in lines else [])
+        figures["linear derivatives against k, even keel, one chain line a ship "
+                "(the paper's Figs 2.2-2.5)"] = figure_png(fig)
+    ratios = analyses.get("trim_ratios")
+    if ratios is not None and not ratios.empty:
+        fig, axes = plt.subplots(2, 2, figsize=(12, 9), layout="constrained")
+        lines = eq_4_22_lines()
+        for name, ax in zip(names, axes.ravel(), strict=True):
+            trim_ratios(ratios, name, ax=ax, lines=[lines[name]] if name in lines else [])
+        figures["trimmed / even-keel ratios against tau/d_m with the eq (4-22) lines "
+                "(the paper's Figs 4.1-4.4)"] = figure_png(fig)
+    return figures
 
 
 def refit(root: str | Path, out: str | Path, *, model: str = "inoue1981",
@@ -380,6 +414,7 @@ def _write_batch(out: Path, coefficients: pd.DataFrame, failures: pd.DataFrame,
     tables = {"coefficients": coefficients, "failures": failures, **analyses}
     files = [atomic_write_bytes(out / f"{name}.csv", render_table_csv(table), fsync=False,
                                 tmp_dir=tmp) for name, table in tables.items()]
-    report = batch_report(coefficients, failures, analyses)
+    figures = _batch_figures(analyses) if "html" in formats else {}
+    report = batch_report(coefficients, failures, analyses, figures=figures)
     files += write_report(report, out, "batch", formats, tmp_dir=tmp)
     return [str(f) for f in files]

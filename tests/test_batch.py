@@ -61,6 +61,11 @@ def test_refit_with_one_corrupt_campaign_exits_1_and_keeps_the_good(tmp_path, ca
     batch = json.loads((out / "batch.json").read_text())
     assert batch["meta"]["n_failed"] == 1 and len(batch["tables"]["coefficients"]) == 30
     assert not (out / ".captive-tmp").exists()
+    html = (out / "batch.html").read_text()
+    assert html.count('src="data:image/png;base64,') == 1        # derivatives against k
+    assert "Figs 2.2-2.5" in html
+    campaign_html = (out / "campaigns/ships/good0/good0.html").read_text()
+    assert "Kijima 1990 formula" in campaign_html
 
 
 def test_rerun_skips_unchanged_campaigns_unless_forced(tmp_path):

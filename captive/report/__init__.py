@@ -152,14 +152,16 @@ def campaign_report(analysis: CampaignAnalysis, *,
 
 def batch_report(coefficients: pd.DataFrame, failures: pd.DataFrame,
                  analyses: Mapping[str, pd.DataFrame] | None = None, *,
-                 title: str = "captive refit") -> Report:
+                 title: str = "captive refit",
+                 figures: Mapping[str, bytes] | None = None) -> Report:
     """The batch report: all coefficients of all campaigns, failures, across-campaign tables."""
     meta = {"schema_version": SCHEMA_VERSION, "captive_version": __version__,
             "n_campaigns": int(coefficients["campaign"].nunique()) if len(coefficients) else 0,
             "n_failed": int(len(failures))}
     tables = {"coefficients": coefficients, "failures": failures}
     tables.update(analyses or {})
-    return Report(kind="batch", title=title, meta=meta, tables=tables)
+    return Report(kind="batch", title=title, meta=meta, tables=tables,
+                  figures=dict(figures or {}))
 
 
 def to_plain(value: Any) -> Any:
