@@ -42,6 +42,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from ._plain import records
 from .campaign import R_PRIME_TOLERANCE, Campaign, load_campaign, nominal_levels
 from .errors import CampaignError, CaptiveError
 from .fit import FitResult, fit
@@ -829,22 +830,3 @@ def eq_4_22_lines(lever: float | None = None) -> dict[str, tuple[str, float, flo
     if lever:
         lines["Nb"] = (f"eq (4-22): 1 - 0.27 t / {lever:.3g}", -0.27 / lever, 1.0)
     return lines
-
-
-def records(frame: pd.DataFrame) -> list[dict[str, Any]]:
-    """A table as a list of plain dicts (NaN as None), for JSON."""
-    out = []
-    for rec in frame.to_dict(orient="records"):
-        out.append({str(k): _plain(v) for k, v in rec.items()})
-    return out
-
-
-def _plain(value: Any) -> Any:
-    if isinstance(value, np.bool_ | bool):
-        return bool(value)
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.floating | float):
-        v = float(value)
-        return v if math.isfinite(v) else None
-    return value

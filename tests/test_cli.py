@@ -60,17 +60,18 @@ def _campaign_dir(tmp_path, name, L, B, d, C_B, mass, xg_aft, trim_ratio=0.0):
 def test_formulas_json_against_hand_computation_for_three_ships(tmp_path, capsys):
     """Eqs (3-1) and (4-22) by hand from Table 1 rows (ships C full, A ballast, H ballast-trim)."""
     pi = math.pi
-    cases = {
-        ("C-full", 2.5, 0.466, 0.156, 0.835, 151.26, -0.0268, 0.0): None,
-        ("A-ballast", 2.5, 0.482, 0.111, 0.491, 65.90, 0.0126, 0.0): None,
-        ("H-ballast-trim", 2.5, 0.408, 0.071, 0.715, 51.80, 0.0156, 0.700): None,
-    }
+    cases = [
+        ("C-full", 2.5, 0.466, 0.156, 0.835, 151.26, -0.0268, 0.0),
+        ("A-ballast", 2.5, 0.482, 0.111, 0.491, 65.90, 0.0126, 0.0),
+        ("H-ballast-trim", 2.5, 0.408, 0.071, 0.715, 51.80, 0.0156, 0.700),
+    ]
+    results = {}
     for args in cases:
         name, L, B, d, CB, _, _, t = args
         folder = _campaign_dir(tmp_path, *args)
         code, out, err = run(["formulas", str(folder), "--json", "-"], capsys)
         assert code == 0, err
-        got = json.loads(out)
+        got = results[name] = json.loads(out)
         assert got["campaign"] == name and list(got["formulas"]["inoue1981"]) == [
             "Yb", "Yr", "Nb", "Nr"]
         k = 2 * d / L
@@ -79,8 +80,9 @@ def test_formulas_json_against_hand_computation_for_three_ships(tmp_path, capsys
                 "Nb": nb0 * (1 - 0.27 * t / (nb0 / yb0)), "Nr": nr0 * (1 + 0.3 * t)}
         for key, value in want.items():
             assert got["formulas"]["inoue1981"][key] == pytest.approx(value, rel=1e-12), key
-    # one number written out, as a reader would check it: ship C, full load, Y'_b
-    assert 0.1248 * pi / 2 + 1.4 * 0.835 * 0.466 / 2.5 == pytest.approx(0.413937, abs=1e-6)
+    # one number worked out on paper, as a reader would check it: ship C, full load, Y'_b =
+    # pi 0.1248 / 2 + 1.4 * 0.835 * 0.466 / 2.5 = 0.196035 + 0.217902
+    assert results["C-full"]["formulas"]["inoue1981"]["Yb"] == pytest.approx(0.413937, abs=1e-6)
 
 
 def test_errors_are_one_line_and_exit_2(tmp_path, capsys):

@@ -18,7 +18,7 @@ from matplotlib.figure import Figure
 from ..campaign import BETA_DEG_TOLERANCE, R_PRIME_TOLERANCE, Campaign, nominal_levels
 from ..conventions import force_scale, moment_scale
 from ..fit import RESPONSE, FitResult
-from ..models import get_model
+from ..formulas import model_forces
 
 __all__ = ["force_curves", "residuals", "derivative_vs_parameter", "derivative_vs_k",
            "trim_ratios", "figure_png", "campaign_figure"]
@@ -50,15 +50,6 @@ def _mean_band(result: FitResult, equation: str, beta: np.ndarray, r_prime: np.n
     col = RESPONSE[equation]
     return (pred[col].to_numpy(), pred[f"{col}_low"].to_numpy(),
             pred[f"{col}_high"].to_numpy())
-
-
-def _formula_curve(model: str, coefficients: Mapping[str, float], equation: str,
-                   beta: np.ndarray, r_prime: np.ndarray) -> np.ndarray:
-    form = get_model(model)
-    total = np.zeros(np.broadcast(beta, r_prime).shape)
-    for term in form.equation_terms(equation):
-        total = total + coefficients.get(term.name, 0.0) * term.column(beta, r_prime)
-    return total
 
 
 def _measured_se(campaign: Campaign, equation: str) -> np.ndarray | None:
@@ -132,7 +123,8 @@ def force_curves(result: FitResult, campaign: Campaign, *, equation: str = "Y",
         for (label_f, (model, coefs)), style in zip((formulas or {}).items(),
                                                     ("--", ":", "-.", (0, (5, 1))),
                                                     strict=False):
-            ax.plot(grid, _formula_curve(model, coefs, equation, b, r), linestyle=style,
+            curve = model_forces(model, coefs, b, r).get(RESPONSE[equation], np.zeros(b.shape))
+            ax.plot(grid, curve, linestyle=style,
                     color=colour, lw=1.0,
                     label=label_f if level == levels[0] else None)
     ax.set_xlabel(BETA_LABEL if against == "beta" else R_LABEL)

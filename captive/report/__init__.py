@@ -8,8 +8,7 @@ reproducible byte for byte: no timestamps unless asked for.
 
 from __future__ import annotations
 
-import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -17,12 +16,13 @@ import numpy as np
 import pandas as pd
 
 from .. import __version__
+from .._plain import to_plain
 from ..analysis import CampaignAnalysis
 from ..campaign import R_PRIME_TOLERANCE, nominal_levels
 from ..formulas import REGISTRY
 
 __all__ = ["Report", "SCHEMA_VERSION", "batch_report", "campaign_report", "coefficient_rows",
-           "schema"]
+           "schema", "to_plain"]
 
 SCHEMA_VERSION = "1.0"
 
@@ -162,21 +162,3 @@ def batch_report(coefficients: pd.DataFrame, failures: pd.DataFrame,
     tables.update(analyses or {})
     return Report(kind="batch", title=title, meta=meta, tables=tables,
                   figures=dict(figures or {}))
-
-
-def to_plain(value: Any) -> Any:
-    """JSON-ready value: numpy scalars to Python, NaN and inf to None."""
-    kind = type(value)
-    if kind is str or kind is int or kind is bool or value is None:
-        return value
-    if kind is float:
-        return value if value == value and value not in (math.inf, -math.inf) else None
-    if isinstance(value, Mapping):
-        return {str(k): to_plain(v) for k, v in value.items()}
-    if isinstance(value, Sequence) and not isinstance(value, str):
-        return [to_plain(v) for v in value]
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    return value

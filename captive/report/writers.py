@@ -139,7 +139,7 @@ def render_csv(report: Report, plain: Plain | None = None) -> bytes:
 
 def render_table_csv(table: pd.DataFrame) -> bytes:
     """A plain wide CSV of one table (the batch's tidy coefficient table)."""
-    return table.to_csv(index=False, lineterminator="\n", float_format=None).encode()
+    return table.to_csv(index=False, lineterminator="\n").encode()
 
 
 # --- Markdown -----------------------------------------------------------------------------------
