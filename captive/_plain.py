@@ -10,11 +10,14 @@ from __future__ import annotations
 import json
 import math
 import os
+import sys
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["UNDEFINED_KEY", "display_text", "dumps", "plain_with_notes", "records",
            "to_plain"]
@@ -52,11 +55,17 @@ def to_plain(value: Any) -> Any:
         return [to_plain(v) for v in value.tolist()]
     if isinstance(value, np.generic):
         value = value.item()
-    if value is pd.NA or value is pd.NaT:
+    if _is_missing(value):
         return None
     if isinstance(value, float) and not np.isfinite(value):
         return None
     return value
+
+
+def _is_missing(value: Any) -> bool:
+    """pandas' NA or NaT (which only exist once pandas is imported: not imported for them)."""
+    pd = sys.modules.get("pandas")
+    return pd is not None and (value is pd.NA or value is pd.NaT)
 
 
 def _why(path: str, value: float) -> str:
@@ -84,7 +93,7 @@ def plain_with_notes(value: Any, path: str = "") -> tuple[Any, dict[str, str]]:
             return [walk(x, f"{where}.{i}") for i, x in enumerate(v)]
         if isinstance(v, np.generic):
             v = v.item()
-        if v is pd.NA or v is pd.NaT:
+        if _is_missing(v):
             notes[where] = "missing"
             return None
         if isinstance(v, float) and not math.isfinite(v):

@@ -11,21 +11,47 @@ import os
 import sys
 import warnings
 from collections.abc import Sequence
-from typing import Any, NoReturn, TextIO
+from typing import TYPE_CHECKING, Any, NoReturn, TextIO
 
 from . import __version__
 from ._plain import display_text, dumps
 from .atomic import atomic_write_text
-from .campaign import Campaign, load_campaign
 from .errors import CaptiveError
-from .finite import check_fit
-from .fit import FitResult, fit
-from .formulas import REGISTRY, estimate_all
 from .models import MODELS
+
+if TYPE_CHECKING:
+    from .campaign import Campaign
+    from .fit import FitResult
 
 __all__ = ["main"]
 
 EXIT_OK, EXIT_USAGE = 0, 2
+
+
+# The modules that import pandas, scipy and statsmodels load when a command first needs them,
+# so that `captive --help`, `--version` and a usage error answer at once.
+def load_campaign(path: Any) -> Campaign:
+    from .campaign import load_campaign as load
+
+    return load(path)
+
+
+def fit(campaign: Campaign, **options: Any) -> FitResult:
+    from .fit import fit as fit_campaign
+
+    return fit_campaign(campaign, **options)
+
+
+def check_fit(result: Any) -> Any:
+    from .finite import check_fit as check
+
+    return check(result)
+
+
+def estimate_all(campaign: Any) -> dict[str, Any]:
+    from .formulas import estimate_all as estimate
+
+    return estimate(campaign)
 
 
 class _UsageError(Exception):
@@ -256,6 +282,8 @@ def _added_mass_lines(result: Any) -> str:
 
 
 def _fit_table(campaign: Campaign, result: FitResult) -> str:
+    from .formulas import REGISTRY
+
     same_form = {n: fs for n, fs in REGISTRY.items() if fs.model == result.model}
     estimates = {n: e for n, e in estimate_all(campaign).items() if n in same_form}
     c = campaign.condition
@@ -335,7 +363,7 @@ def _cmd_compare_models(args: argparse.Namespace) -> int:
 def _cmd_formulas(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from .formulas import load_particulars, particulars_of
+    from .formulas import REGISTRY, load_particulars, particulars_of
 
     path = Path(args.path)
     folder = path.parent if path.suffix == ".toml" else path

@@ -52,9 +52,8 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-import statsmodels.api as sm
-from scipy import stats
 
+from ._distributions import norm_ppf, t_ppf
 from ._lsq import EquationProblem, loo_residuals
 from ._plain import UNDEFINED_KEY, plain_with_notes, to_plain
 from ._summary import Summary, SummaryTable
@@ -71,12 +70,27 @@ RESPONSE = {"X": "X_prime", "Y": "Y_prime", "N": "N_prime"}
 SE_COLUMN = {"X": "X_se", "Y": "Y_se", "N": "N_se"}
 METHODS = ("ols", "wls", "rlm")
 UNDETERMINED = ("drop", "raise")
-ROBUST_NORMS = {
-    "huber": sm.robust.norms.HuberT,
-    "tukey": sm.robust.norms.TukeyBiweight,
-    "hampel": sm.robust.norms.Hampel,
-    "andrews": sm.robust.norms.AndrewWave,
-}
+
+
+class _RobustNorms(Mapping[str, Any]):
+    """``{name: statsmodels norm class}``, statsmodels imported when a norm is first needed."""
+
+    _CLASSES = {"huber": "HuberT", "tukey": "TukeyBiweight", "hampel": "Hampel",
+                "andrews": "AndrewWave"}
+
+    def __getitem__(self, name: str) -> Any:
+        from statsmodels.robust import norms
+
+        return getattr(norms, self._CLASSES[name])
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._CLASSES)
+
+    def __len__(self) -> int:
+        return len(self._CLASSES)
+
+
+ROBUST_NORMS: Mapping[str, Any] = _RobustNorms()
 _RANK_TOLERANCE = 1e-9        # singular value / largest, columns scaled to unit norm
 _FULL_WEIGHT = 1.0 - 1e-9     # a robust weight below this means the run was down-weighted
 _PARTICULARS_RTOL = 1e-9      # particulars equal within this: the same ship and condition
@@ -325,10 +339,10 @@ class FitResult:
 
     def _quantile(self, eq: str, alpha: float) -> float:
         if self.method.startswith("rlm"):
-            return float(stats.norm.ppf(1 - alpha / 2))
+            return float(norm_ppf(1 - alpha / 2))
         df = float(self.diagnostics.at[eq, "df_resid"]) if "df_resid" in self.diagnostics \
             else np.inf
-        return float(stats.t.ppf(1 - alpha / 2, df))
+        return float(t_ppf(1 - alpha / 2, df))
 
     def to_dict(self) -> dict[str, Any]:
         """Plain values (``json.dumps(..., allow_nan=False)`` works on it).
@@ -421,6 +435,69 @@ class FitResult:
         return self.summary().as_html()
 
 
+class _Deferred:
+    """A field value made on first access: ``build()`` gives it; ``data`` keeps what it is
+    made from, for the library's own readers that need no table (:func:`_coefficient_data`)."""
+
+    __slots__ = ("build", "data")
+
+    def __init__(self, build: Any, data: Any = None) -> None:
+        self.build = build
+        self.data = data
+
+
+class _DeferredField:
+    """A dataclass field that may be given as a :class:`_Deferred`: the value is built when the
+    attribute is first read, and kept. Any other value is stored and read as it is."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def __get__(self, obj: Any, owner: Any = None) -> Any:
+        if obj is None:
+            return self
+        value = obj.__dict__[self.name]
+        if type(value) is _Deferred:
+            value = value.build()
+            obj.__dict__[self.name] = value
+        return value
+
+    def __set__(self, obj: Any, value: Any) -> None:
+        obj.__dict__[self.name] = value
+
+
+# The tables of a fit are made on first access (most readers of a batch never read them):
+# ``fit`` gives them as _Deferred; results made elsewhere (converted, PMM) give the tables.
+_DEFERRED_FIELDS = ("coefficients", "diagnostics", "covariance", "residuals")
+for _name in _DEFERRED_FIELDS:
+    setattr(FitResult, _name, _DeferredField(_name))
+
+
+def _getstate(self: FitResult) -> dict[str, Any]:
+    for name in _DEFERRED_FIELDS:             # pickled built: a _Deferred holds closures
+        getattr(self, name)
+    return dict(self.__dict__)
+
+
+FitResult.__getstate__ = _getstate  # type: ignore[method-assign]
+
+
+def _coefficient_data(result: FitResult) -> dict[str, list[Any]]:
+    """The coefficient table as columns of plain values (``name, value, stderr, ci_low,
+    ci_high, equation, fixed, stage, vif``), without making the DataFrame when the fit has
+    not made it yet."""
+    raw = result.__dict__.get("coefficients")
+    if type(raw) is _Deferred and raw.data is not None:
+        return raw.data
+    table = result.coefficients
+    out: dict[str, list[Any]] = {"name": [str(n) for n in table.index]}
+    for column in table.columns:
+        out[str(column)] = table[column].tolist()
+    if "fixed" not in out:
+        out["fixed"] = [False] * len(table)
+    return out
+
+
 def _fmt(value: Any, spec: str) -> str:
     try:
         v = float(value)
@@ -476,6 +553,8 @@ def _statsmodels_of(result: FitResult, equation: str) -> Any:
         names = [problem.names[j] for j in cols]
         exog = pd.DataFrame(X, index=index[rows], columns=names)
         endog = pd.Series(y, index=index[rows], name=RESPONSE[equation])
+        import statsmodels.api as sm
+
         if result.method == "wls":
             res = sm.WLS(endog, exog, weights=base[rows]).fit()
         elif result.method == "rlm":
@@ -886,6 +965,8 @@ def _least_squares(y: np.ndarray, X: np.ndarray, w: np.ndarray) -> _Stage:
 def _solve(method: str, y: np.ndarray, X: np.ndarray, w: np.ndarray, norm: Any) -> _Stage:
     if method in ("ols", "wls"):
         return _least_squares(y, X, w)
+    import statsmodels.api as sm
+
     res = sm.RLM(y, X, M=norm()).fit()
     weights = np.asarray(res.weights, dtype=float)
     if weights.ndim == 0:
@@ -946,7 +1027,9 @@ def _fit_stages(method: str, X: np.ndarray, y: np.ndarray, w: np.ndarray,
         resid = y - X @ params
         dof = max(int(used.sum()) - p, 1)
         if method == "rlm":
-            sigma = float(sm.robust.scale.mad(resid[used]))
+            from statsmodels.robust.scale import mad
+
+            sigma = float(mad(resid[used]))
         else:
             sigma = float(np.sqrt(np.sum(final_w[used] * resid[used] ** 2) / dof))
     return _Solved(params=params, cov=cov, df=df, weights=final_w, sigma=sigma)
@@ -961,17 +1044,39 @@ class _EquationArrays:
 def _fit_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str, float],
                    arrays: Mapping[str, _EquationArrays], beta: np.ndarray,
                    r_prime: np.ndarray, *, method: str, staged: bool, robust_norm: str | None,
-                   alpha: float, campaign: str, run_ids: pd.Index) -> tuple[
+                   alpha: float, campaign: str, run_ids: Any) -> tuple[
                        list[dict[str, Any]], dict[str, dict[str, Any]], dict[str, pd.DataFrame],
                        dict[str, EquationProblem], dict[str, dict[str, float]],
                        dict[str, np.ndarray]]:
     """Solve every equation: coefficient rows, diagnostics, covariances, problems, residuals."""
-    norm = ROBUST_NORMS.get(robust_norm or "huber")
+    coef_rows, diags, covs, problems, down, resid_cols = _solve_equations(
+        form, chosen, fixed, arrays, beta, r_prime, method=method, staged=staged,
+        robust_norm=robust_norm, alpha=alpha, campaign=campaign, run_ids=run_ids)
+    return coef_rows, diags, _covariance_frames(covs), problems, down, resid_cols
+
+
+def _covariance_frames(covs: Mapping[str, tuple[list[str], np.ndarray]]
+                       ) -> dict[str, pd.DataFrame]:
+    return {eq: pd.DataFrame(cov, index=names, columns=names)
+            for eq, (names, cov) in covs.items()}
+
+
+def _solve_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str, float],
+                     arrays: Mapping[str, _EquationArrays], beta: np.ndarray,
+                     r_prime: np.ndarray, *, method: str, staged: bool,
+                     robust_norm: str | None, alpha: float, campaign: str, run_ids: Any
+                     ) -> tuple[list[dict[str, Any]], dict[str, dict[str, Any]],
+                                dict[str, tuple[list[str], np.ndarray]],
+                                dict[str, EquationProblem], dict[str, dict[str, float]],
+                                dict[str, np.ndarray]]:
+    """:func:`_fit_equations` with each covariance as ``(names, matrix)``; ``run_ids`` (the
+    run ids, for RLM's down-weighted runs) may be a callable that gives them."""
+    norm = ROBUST_NORMS[robust_norm or "huber"] if method == "rlm" else None
     is_ott = r_prime == 0
     rows_all = np.ones(beta.size, dtype=bool)
     coef_rows: list[dict[str, Any]] = []
     diags: dict[str, dict[str, Any]] = {}
-    covs: dict[str, pd.DataFrame] = {}
+    covs: dict[str, tuple[list[str], np.ndarray]] = {}
     problems_out: dict[str, EquationProblem] = {}
     down: dict[str, dict[str, float]] = {}
     resid_cols: dict[str, np.ndarray] = {}
@@ -1013,8 +1118,7 @@ def _fit_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str, f
         resid_cols[f"{eq}_loo"] = loo
         resid_cols[f"{eq}_weight"] = solved.weights
 
-        q = stats.norm.ppf(1 - alpha / 2) if method == "rlm" else stats.t.ppf(
-            1 - alpha / 2, solved.df)
+        q = norm_ppf(1 - alpha / 2) if method == "rlm" else t_ppf(1 - alpha / 2, solved.df)
         se = np.sqrt(np.diag(solved.cov))
         vif = np.full(p, np.nan)
         for cols, rows in stages:
@@ -1038,7 +1142,7 @@ def _fit_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str, f
                                   "ci_low": np.nan, "ci_high": np.nan, "equation": eq,
                                   "fixed": True, "stage": 0, "vif": np.nan})
         names = [t.name for t in est]
-        covs[eq] = pd.DataFrame(solved.cov, index=names, columns=names)
+        covs[eq] = (names, solved.cov)
 
         r_used = resid[used]
         ss_res = float(np.sum(r_used**2))
@@ -1077,10 +1181,36 @@ def _fit_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str, f
         if method == "rlm":
             low = solved.weights < _FULL_WEIGHT
             order = np.argsort(solved.weights[low], kind="stable")
-            ids = run_ids[low][order]
+            ids = (run_ids() if callable(run_ids) else run_ids)[low][order]
             down[eq] = {str(k): float(v) for k, v in zip(ids, solved.weights[low][order],
                                                          strict=True)}
     return coef_rows, diags, covs, problems_out, down, resid_cols
+
+
+_COEFFICIENT_COLUMNS = ("value", "stderr", "ci_low", "ci_high", "equation", "fixed", "stage",
+                        "vif")
+
+
+def _coefficient_columns(coef_rows: Sequence[Mapping[str, Any]]) -> dict[str, list[Any]]:
+    return {key: [row[key] for row in coef_rows] for key in ("name", *_COEFFICIENT_COLUMNS)}
+
+
+def _coefficient_frame(coef_rows: Sequence[Mapping[str, Any]]) -> pd.DataFrame:
+    coefficients = pd.DataFrame(coef_rows).set_index("name").rename_axis(None)
+    return coefficients[list(_COEFFICIENT_COLUMNS)]
+
+
+def _diagnostic_frame(diags: Mapping[str, Mapping[str, Any]]) -> pd.DataFrame:
+    diagnostics = pd.DataFrame.from_dict(diags, orient="index")
+    for c in ("n", "p", "df_resid"):
+        diagnostics[c] = diagnostics[c].astype(int)
+    return diagnostics
+
+
+def _residual_frame(runs: pd.DataFrame, beta: np.ndarray, r_prime: np.ndarray,
+                    resid_cols: Mapping[str, np.ndarray]) -> pd.DataFrame:
+    columns = {"test": runs["test"].to_numpy(), "beta": beta, "r_prime": r_prime, **resid_cols}
+    return pd.DataFrame(columns, index=runs.index.astype(str))
 
 
 def _choose_terms(form: ModelForm, campaign: str, beta: np.ndarray, r_prime: np.ndarray,
@@ -1222,7 +1352,6 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
 
     equations = [eq for eq in form.equations
                  if any(form.term(n).equation == eq for n in chosen + list(fixed))]
-    run_ids = runs.index.astype(str)
     notes: list[str] = []
     arrays: dict[str, _EquationArrays] = {}
     for eq in equations:
@@ -1232,12 +1361,11 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
             w_abs = np.ones(len(runs))
         arrays[eq] = _EquationArrays(y_obs=runs[RESPONSE[eq]].to_numpy(dtype=float),
                                      weights=w_abs)
-    fitted = _fit_equations(form, chosen, fixed, arrays, beta, r_prime, method=method,
-                            staged=staged, robust_norm=robust_norm, alpha=alpha,
-                            campaign=campaign.name, run_ids=run_ids)
+    fitted = _solve_equations(form, chosen, fixed, arrays, beta, r_prime, method=method,
+                              staged=staged, robust_norm=robust_norm, alpha=alpha,
+                              campaign=campaign.name,
+                              run_ids=lambda: runs.index.astype(str))
     coef_rows, diags, covs, problems_out, down, resid_cols = fitted
-    resid_cols = {"test": runs["test"].to_numpy(), "beta": beta, "r_prime": r_prime,
-                  **resid_cols}
     if not coef_rows:
         raise FitError(f"{campaign.name}: nothing to fit (no terms chosen)")
     if staged:
@@ -1253,20 +1381,20 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
         notes.append("left out as the test matrix cannot determine them: "
                      + ", ".join(left_out))
 
-    coefficients = pd.DataFrame(coef_rows).set_index("name").rename_axis(None)
-    coefficients = coefficients[["value", "stderr", "ci_low", "ci_high", "equation", "fixed",
-                                 "stage", "vif"]]
-    diagnostics = pd.DataFrame.from_dict(diags, orient="index")
-    for c in ("n", "p", "df_resid"):
-        diagnostics[c] = diagnostics[c].astype(int)
     conventions = Conventions(system="L*d", basis=form.basis,
                               inertia_removed=campaign.inertia_removed, added_mass="measured")
-    result = FitResult(campaign=campaign.name, model=form.name, coefficients=coefficients,
-                       diagnostics=diagnostics, conventions=conventions, omitted=omitted,
-                       n_runs=campaign.n_runs, method=method, alpha=alpha, covariance=covs,
+    result = FitResult(campaign=campaign.name, model=form.name,
+                       coefficients=_Deferred(lambda: _coefficient_frame(coef_rows),
+                                              _coefficient_columns(coef_rows)),
+                       diagnostics=_Deferred(lambda: _diagnostic_frame(diags), diags),
+                       conventions=conventions, omitted=omitted,
+                       n_runs=campaign.n_runs, method=method, alpha=alpha,
+                       covariance=_Deferred(lambda: _covariance_frames(covs), covs),
                        staged=bool(staged),
                        robust_norm=robust_norm if method == "rlm" else None,
-                       downweighted=down, residuals=pd.DataFrame(resid_cols, index=run_ids),
+                       downweighted=down,
+                       residuals=_Deferred(lambda: _residual_frame(runs, beta, r_prime,
+                                                                   resid_cols)),
                        notes=tuple(notes), model_form=form, problems=problems_out,
                        runs_to_add={n: runs_to_add[n] for n in omitted if n in runs_to_add},
                        particulars=_particulars(campaign))

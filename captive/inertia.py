@@ -182,22 +182,27 @@ def check_declaration(campaign: Any, result: Any) -> str | None:
     from .errors import InertiaWarning
     from .formulas import REGISTRY, estimate_all, paper_linear_derivatives
 
+    from .fit import _coefficient_data
+
     runs = campaign.runs
-    if not getattr(campaign, "has_rat", False) or "Yr" not in _linear_names(result):
+    coefficients = _coefficient_data(result)          # columns of plain values, by name
+    fitted = set(coefficients["name"])
+    if not getattr(campaign, "has_rat", False) or "Yr" not in _linear_names(result, fitted):
         return None
     near = (runs["test"].to_numpy() == "RAT") & (
         np.abs(runs["beta_deg"].to_numpy(dtype=float)) <= NEAR_ZERO_DRIFT_DEG)
     if int(near.sum()) < 2:
         return None
-    names = _linear_names(result)
-    values = result.params.to_dict()
+    names = _linear_names(result, fitted)
+    values = dict(zip(coefficients["name"], coefficients["value"], strict=True))
     d = paper_linear_derivatives(result.form, values)
     yr, nr = d["Yr"], d["Nr"]
     if not np.isfinite(yr):
         return None
-    if bool(result.coefficients.at[names["Yr"], "fixed"]):
+    row = coefficients["name"].index(names["Yr"])
+    if bool(coefficients["fixed"][row]):
         return None                                   # the user's value, not the runs'
-    se = float(result.coefficients.at[names["Yr"], "stderr"])
+    se = float(coefficients["stderr"][row])
     se = se if np.isfinite(se) else 0.0
     c = campaign.condition
     mass = c.mass
@@ -255,15 +260,18 @@ def check_declaration(campaign: Any, result: Any) -> str | None:
     return message
 
 
-def _linear_names(result: Any) -> dict[str, str]:
-    """The coefficient names of the fit's linear derivatives (Yb, Yr, Nb, Nr roles)."""
+def _linear_names(result: Any, fitted: Any = None) -> dict[str, str]:
+    """The coefficient names of the fit's linear derivatives (Yb, Yr, Nb, Nr roles);
+    ``fitted``: the names of the fit's coefficients, if at hand."""
     form = result.form
+    if fitted is None:
+        fitted = result.coefficients.index
     out = {}
     for eq, beta_order, r_order, role in (("Y", 1, 0, "Yb"), ("Y", 0, 1, "Yr"),
                                           ("N", 1, 0, "Nb"), ("N", 0, 1, "Nr")):
         for term in form.equation_terms(eq):
             if (term.beta_order, term.r_order) == (beta_order, r_order) \
-                    and term.name in result.coefficients.index:
+                    and term.name in fitted:
                 out[role] = term.name
                 break
     return out

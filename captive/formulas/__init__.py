@@ -215,8 +215,30 @@ def estimate(name: str, source: Any) -> Estimate:
 
 
 def estimate_all(source: Any, kind: str = "hull") -> dict[str, Estimate]:
-    """Every registered formula set of ``kind`` for a campaign (or a mapping of particulars)."""
-    return {name: estimate(name, source) for name, fs in REGISTRY.items() if fs.kind == kind}
+    """Every registered formula set of ``kind`` for a campaign (or a mapping of particulars).
+
+    A campaign's estimates are made once and kept with it (its particulars cannot change);
+    each call returns them with their own ``values`` dicts.
+    """
+    cache = _campaign_cache(source)
+    key = (kind, tuple((name, id(fs)) for name, fs in REGISTRY.items()))
+    if cache is None or key not in cache:
+        found = {name: estimate(name, source) for name, fs in REGISTRY.items()
+                 if fs.kind == kind}
+        if cache is None:
+            return found
+        cache[key] = found
+    return {name: Estimate(e.formula_set, dict(e.values), e.notes)
+            for name, e in cache[key].items()}
+
+
+def _campaign_cache(source: Any) -> dict[Any, Any] | None:
+    """The formula-estimate cache kept in a campaign's ``__dict__`` (None for a mapping)."""
+    from ..campaign import Campaign
+
+    if not isinstance(source, Campaign):
+        return None
+    return source.__dict__.setdefault("_formula_estimates", {})
 
 
 def hull_sets() -> dict[str, FormulaSet]:
