@@ -155,12 +155,14 @@ def _loo_joint(problem: EquationProblem) -> np.ndarray:
     in_stage[rows] = True
     w = np.where(in_stage, problem.weights, 0.0)
     active = w > 0
+    # (the selections below also fix the arrays' memory layout, which BLAS sums depend on in
+    # the last bit: keep them as they are for the numbers to stay the same)
     X = problem.X[:, cols]
     sw = np.sqrt(w[active])
     A = X[active] * sw[:, None]
     G = A.T @ A
     out = np.full(problem.n, np.nan)
-    if not _solvable(G[None])[0]:
+    if not _solvable_one(G):
         return out
     G_inv = np.linalg.inv(G)
     theta = G_inv @ (A.T @ (sw * problem.y[active]))
@@ -172,3 +174,14 @@ def _loo_joint(problem: EquationProblem) -> np.ndarray:
     out[active] = loo
     out[~active] = resid[~active]           # not in the fit: its ordinary residual
     return out
+
+
+def _solvable_one(A: np.ndarray) -> bool:
+    """:func:`_solvable` of one normal matrix (the same arithmetic)."""
+    d = np.diag(A)
+    if not np.all(d > 0):
+        return False
+    s = 1.0 / np.sqrt(d)
+    singular = np.linalg.svd(A * s[:, None] * s[None, :], compute_uv=False)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return bool(singular[0] / singular[-1] < MAX_NORMAL_CONDITION)

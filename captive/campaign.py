@@ -36,6 +36,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ._lazy import Deferred, data_of, defer_fields
+from ._lazy import replace as _replace
 from ._plain import display_text
 from .conventions import Conventions, mass_scale, nondimensionalise
 from .errors import CampaignError, CampaignWarning, CaptiveError
@@ -264,11 +266,31 @@ class Campaign:
 
     @property
     def n_runs(self) -> int:
-        return len(self.runs)
+        data = data_of(self, "runs")
+        return len(data["run"]) if data is not None else len(self.runs)
+
+    def column(self, name: str) -> np.ndarray:
+        """One column of :attr:`runs` as an array (without making the table when it is not
+        made yet: the validated columns it is made from are kept until then).
+
+        Raises
+        ------
+        KeyError
+            For a column the runs do not have.
+        """
+        data = data_of(self, "runs")
+        if data is not None:
+            return data[name]
+        return self.runs[name].to_numpy()
+
+    def has_column(self, name: str) -> bool:
+        """Whether :attr:`runs` has the column ``name``."""
+        data = data_of(self, "runs")
+        return name in data if data is not None else name in self.runs.columns
 
     @cached_property
     def has_rat(self) -> bool:
-        return bool((self.runs["test"].to_numpy() == "RAT").any())
+        return bool((self.column("test") == "RAT").any())
 
     @cached_property
     def inertia_removed(self) -> str:
@@ -292,11 +314,11 @@ class Campaign:
     @property
     def beta(self) -> np.ndarray:
         """Drift angle of each run. [rad]"""
-        return self.runs["beta"].to_numpy()
+        return self.column("beta")
 
     @property
     def r_prime(self) -> np.ndarray:
-        return self.runs["r_prime"].to_numpy()
+        return self.column("r_prime")
 
     def particulars(self) -> dict[str, Any]:
         """Plain values of the ship and condition (for reports and formulas)."""
@@ -351,7 +373,10 @@ class Campaign:
                                        speed=columns["U"], system="L*d")
         columns.update({"beta": beta, "X_H": X, "Y_H": Y, "N_H": N,
                         "X_prime": Xp, "Y_prime": Yp, "N_prime": Np})
-        table = pd.DataFrame(columns, index=pd.Index(columns["run"], dtype=object))
+        for values in columns.values():       # the kept columns are read, never written
+            values.flags.writeable = False
+        table = Deferred(lambda: pd.DataFrame(columns, index=pd.Index(columns["run"],
+                                                                      dtype=object)), columns)
         return cls(name=name or ship.name, ship=ship, condition=condition, rho=float(rho),
                    runs=table, inertia_corrected=bool(inertia_corrected),
                    rig_mass=float(rig_mass), path=path,
@@ -366,6 +391,10 @@ class Campaign:
                 f"(L = {self.ship.L:g} m, B = {self.ship.B:g} m), {_html(c.label or 'condition')} "
                 f"d_m = {c.d_m:g} m, trim = {c.trim:g} m, C_B = {c.C_B:g}, k = {self.k:.4f}; "
                 f"{counts.get('OTT', 0)} OTT and {counts.get('RAT', 0)} RAT runs")
+
+
+# The runs table is made when first read; until then Campaign.column reads the validated columns.
+defer_fields(Campaign, ("runs",))
 
 
 def _html(text: str) -> str:
@@ -427,8 +456,6 @@ def load_campaign(path: str | Path) -> Campaign:
 
 def _with_conditions(campaign: Campaign, meta: Mapping[str, Any], toml_path: Path) -> Campaign:
     """Attach [facility], the water's viscosity and [uncertainty]; check the test conditions."""
-    import dataclasses
-
     from .conditions import facility_from_toml, test_conditions
     from .uncertainty import inputs_from_toml
 
@@ -445,7 +472,7 @@ def _with_conditions(campaign: Campaign, meta: Mapping[str, Any], toml_path: Pat
                       f"{props.temperature:g} deg C by more than 0.5 %", CampaignWarning,
                       stacklevel=3)
     inputs = inputs_from_toml(meta, toml_path)
-    campaign = dataclasses.replace(
+    campaign = _replace(
         campaign, facility=facility, uncertainty=inputs,
         nu=float(nu) if nu is not None else None, rho_given="rho" in water,
         nu_given="nu" in water)
@@ -659,7 +686,8 @@ def _read_runs_csv(path: Path) -> tuple[pd.DataFrame, int]:
                        encoding="utf-8-sig")
         # Fast path: the numeric columns parse as numbers. Anything else (an empty cell, a
         # word) is read again as text, so that validation can quote the cell as written.
-        frame = pd.read_csv(path, dtype={"run": str, "test": str}, **options)
+        # (run and test as object: the text as read, without making pandas string arrays)
+        frame = pd.read_csv(path, dtype={"run": object, "test": object}, **options)
         if not all(c in frame.columns and pd.api.types.is_numeric_dtype(frame[c])
                    and np.isfinite(frame[c].to_numpy(dtype=float)).all()
                    for c in NUMERIC_COLUMNS):
@@ -756,7 +784,7 @@ def _validate_runs(runs: pd.DataFrame, source: str, header_lines: int = 1
     def _row_label(i: int) -> str:     # i: 0-based data row
         return f"row {i + 1} (line {i + 1 + header_lines})"
 
-    table = runs.reset_index(drop=True)
+    table = runs
     names = [str(c).strip() for c in table.columns]
     _check_duplicate_columns(names, source)
     missing = [c for c in REQUIRED_COLUMNS if c not in names]
@@ -765,33 +793,39 @@ def _validate_runs(runs: pd.DataFrame, source: str, header_lines: int = 1
                             f"{', '.join(missing)} (need {','.join(REQUIRED_COLUMNS)})")
     if len(table) == 0:
         raise CampaignError(f"{source}: no runs")
-    columns: dict[str, np.ndarray] = {
-        name: table.iloc[:, j].to_numpy() for j, name in enumerate(names)}
+    if table.columns.is_unique:              # (after the check above: by label is quicker)
+        columns: dict[str, np.ndarray] = {
+            name: table[label].to_numpy() for label, name in zip(table.columns, names,
+                                                                  strict=True)}
+    else:
+        columns = {name: table.iloc[:, j].to_numpy() for j, name in enumerate(names)}
 
-    run = np.array([str(v).strip() for v in columns["run"]], dtype=object)
-    for i, r in enumerate(run):
-        if r == "" or r.lower() == "nan":
-            raise CampaignError(f"{source}: {_row_label(i)}: run is empty")
+    run_list = [str(v).strip() for v in columns["run"]]
+    distinct = set(run_list)                     # (one pass in C: the checks below are rare)
+    if "" in distinct or any(len(r) == 3 and r.lower() == "nan" for r in distinct):
+        for i, r in enumerate(run_list):
+            if r == "" or r.lower() == "nan":
+                raise CampaignError(f"{source}: {_row_label(i)}: run is empty")
+    run = np.array(run_list, dtype=object)
     columns["run"] = run
-    run_ids = pd.Series(run)
     for col in NUMERIC_COLUMNS:
-        columns[col] = _numeric_column(pd.Series(columns[col]), col, run_ids, source,
-                                       _row_label)
+        columns[col] = _numeric_column(columns[col], col, run, source, _row_label)
     for col in RUDDER_COLUMNS + MEASURED_COLUMNS:
         if col in columns:
-            columns[col] = _numeric_column(pd.Series(columns[col]), col, run_ids, source,
-                                           _row_label, allow_missing=col in MEASURED_COLUMNS)
+            columns[col] = _numeric_column(columns[col], col, run, source, _row_label,
+                                           allow_missing=col in MEASURED_COLUMNS)
 
     raw_tests = columns["test"]
-    tests = np.array([str(v).strip().upper() for v in raw_tests], dtype=object)
-    for i, test in enumerate(tests):
-        if test not in TEST_TYPES:
-            raise CampaignError(f"{source}: {_row_label(i)} (run {run[i]}): test is "
-                                f"{raw_tests[i]!r}, not OTT or RAT")
+    tests = _test_types(raw_tests)
+    if not set(tests) <= set(TEST_TYPES):
+        for i, test in enumerate(tests):
+            if test not in TEST_TYPES:
+                raise CampaignError(f"{source}: {_row_label(i)} (run {run[i]}): test is "
+                                    f"{raw_tests[i]!r}, not OTT or RAT")
     columns["test"] = tests
 
-    dup = run_ids.duplicated(keep=False).to_numpy()
-    if dup.any():
+    if len(distinct) < len(run_list):
+        dup = pd.Series(run).duplicated(keep=False).to_numpy()
         first = run[dup][0]
         rows = [_row_label(int(i)) for i in np.flatnonzero(run == first)]
         raise CampaignError(f"{source}: duplicate run id {first!r} in {' and '.join(rows)}")
@@ -824,11 +858,22 @@ def _validate_runs(runs: pd.DataFrame, source: str, header_lines: int = 1
     return columns
 
 
-def _numeric_column(column: pd.Series, name: str, run_ids: pd.Series, source: str,
+def _test_types(raw: np.ndarray) -> np.ndarray:
+    """Each run's test type as written, stripped and in capitals (an object array of str)."""
+    codes, uniques = pd.factorize(raw, use_na_sentinel=False)  # few distinct values: map them
+    mapped = np.array([str(v).strip().upper() for v in uniques], dtype=object)
+    return mapped[codes]
+
+
+def _numeric_column(values: np.ndarray, name: str, run_ids: np.ndarray, source: str,
                     row_label: Callable[[int], str], allow_missing: bool = False) -> np.ndarray:
-    if pd.api.types.is_numeric_dtype(column) and not pd.api.types.is_bool_dtype(column):
-        values = column.to_numpy(dtype=float)
+    if values.dtype.kind in "fiu":                 # numbers already (not bool, not text)
+        values = values.astype(float)
+        if not allow_missing and np.isfinite(values).all():
+            return values
+        column = pd.Series(values)
     else:
+        column = pd.Series(values)
         values = pd.to_numeric(column, errors="coerce").to_numpy(dtype=float)
     bad = ~np.isfinite(values)
     if allow_missing:           # an empty cell (or NaN in memory): not measured in that run
@@ -838,5 +883,5 @@ def _numeric_column(column: pd.Series, name: str, run_ids: pd.Series, source: st
         i = int(np.flatnonzero(bad)[0])
         raw = column.iloc[i]
         what = "empty" if str(raw).strip() == "" else f"{raw!r}, not a finite number"
-        raise CampaignError(f"{source}: {row_label(i)} (run {run_ids.iloc[i]}): {name} is {what}")
+        raise CampaignError(f"{source}: {row_label(i)} (run {run_ids[i]}): {name} is {what}")
     return values

@@ -65,6 +65,7 @@ import numpy as np
 import pandas as pd
 from scipy.constants import g as STANDARD_GRAVITY
 
+from ._lazy import Deferred, defer_fields
 from .errors import CampaignError, CaptiveError, ConditionsError, ConditionsWarning
 from .water import WATER_KINDS, WaterProperties, water_properties
 
@@ -280,14 +281,43 @@ def test_conditions(campaign: Campaign, *, warn: bool = True) -> TestConditions:
     warn : bool
         Issue a :class:`~captive.errors.ConditionsWarning` for each failed check.
     """
+    cache = getattr(campaign, "__dict__", {})
+    conditions = cache.get("_test_conditions")
+    if conditions is None:                  # made once a campaign (its inputs cannot change)
+        conditions = _test_conditions(campaign)
+        cache["_test_conditions"] = conditions
+    if warn:
+        for text in conditions.failed:
+            warnings.warn(text, ConditionsWarning, stacklevel=2)
+    return conditions
+
+
+def _run_index(campaign: Campaign) -> pd.Index:
+    """The runs table's index (the run ids), without making the table when it is not made."""
+    from ._lazy import data_of
+
+    if data_of(campaign, "runs") is None:
+        return campaign.runs.index
+    return pd.Index(campaign.column("run"), dtype=object)
+
+
+def _nan_extreme(values: np.ndarray, which: str) -> float:
+    """min or max over the values that are not NaN (NaN when none), as pandas reduces."""
+    finite = ~np.isnan(values)
+    if not finite.any():
+        return math.nan
+    return float(values[finite].min() if which == "min" else values[finite].max())
+
+
+def _test_conditions(campaign: Campaign) -> TestConditions:
     fac = campaign.facility or Facility()
     L, B, d = campaign.ship.L, campaign.ship.B, campaign.condition.d_m
-    runs = campaign.runs
-    U = runs["U"].to_numpy(dtype=float)
-    beta = np.abs(runs["beta"].to_numpy(dtype=float))
-    index = runs.index
-    depth = (runs["water_depth"].to_numpy(dtype=float) if "water_depth" in runs
-             else np.full(len(runs), fac.water_depth if fac.water_depth else np.nan))
+    U = np.asarray(campaign.column("U"), dtype=float)
+    beta = np.abs(np.asarray(campaign.column("beta"), dtype=float))
+    index: Any = None                       # the campaign's run index (made when needed)
+    depth = (np.asarray(campaign.column("water_depth"), dtype=float)
+             if campaign.has_column("water_depth")
+             else np.full(campaign.n_runs, fac.water_depth if fac.water_depth else np.nan))
     if campaign.pmm is not None and campaign.pmm.n_runs:
         # PMM runs: the carriage speed, and the largest drift angle of the oscillation
         pmm = campaign.pmm.run_table(L)
@@ -295,16 +325,17 @@ def test_conditions(campaign: Campaign, *, warn: bool = True) -> TestConditions:
         swing = np.arcsin(np.clip(np.abs(pmm["v_prime_amp"].to_numpy(dtype=float)), 0, 1))
         beta = np.concatenate([beta, np.abs(np.deg2rad(pmm["drift_deg"].to_numpy(dtype=float)))
                                + swing])
-        index = pd.Index(list(index) + list(pmm["run"]), dtype=object)
+        index = pd.Index(list(_run_index(campaign)) + list(pmm["run"]), dtype=object)
         depth = np.concatenate([depth, np.full(len(pmm), fac.water_depth if fac.water_depth
                                                else np.nan)])
     water = _water(campaign)
     nu = water["nu"]
-    per_run = pd.DataFrame({
-        "U": U, "Fn": froude_number(U, L),
+    fn = froude_number(U, L)
+    per_run_columns = {
+        "U": U, "Fn": fn,
         "Re": reynolds_number(U, L, nu) if nu else np.full(len(U), np.nan),
         "water_depth": depth, "h_over_d": depth / d, "speed_level": speed_levels(U),
-    }, index=index)
+    }
 
     beta_max = float(np.max(beta)) if beta.size else 0.0
     swept = L * abs(math.sin(beta_max)) + B * math.cos(beta_max)       # projected width
@@ -317,7 +348,8 @@ def test_conditions(campaign: Campaign, *, warn: bool = True) -> TestConditions:
                        "message": message})
 
     # deep water
-    h_d = float(np.nanmin(per_run["h_over_d"])) if np.isfinite(depth).any() else None
+    h_d = (_nan_extreme(per_run_columns["h_over_d"], "min") if np.isfinite(depth).any()
+           else None)
     for limit, source in ((DEEP_WATER_RATIO, "IMO MSC/Circ.1053 2.1.2 (h > 4 d_m)"),
                           (fac.deep_water_ratio, "[facility] deep_water_ratio (the tank's)")):
         if limit is None:
@@ -358,23 +390,18 @@ def test_conditions(campaign: Campaign, *, warn: bool = True) -> TestConditions:
             checks[-1]["message"] += " (offset from the centreline not given: taken as 0)"
     # speed
     fn_limit = fac.froude_limit if fac.froude_limit is not None else FROUDE_LIMIT
-    fn_max = float(per_run["Fn"].max())
+    fn_max = _nan_extreme(fn, "max")
     ok = fn_max <= fn_limit
     check("Froude number (speed-independent)", fn_max, fn_limit,
           "[facility] froude_limit" if fac.froude_limit is not None
           else "captive's default (set [facility] froude_limit)", ok,
           f"Fn up to {fn_max:.3g}" + ("" if ok else f" exceeds {fn_limit:g}: the derivatives "
                                       "may depend on speed (wave making)"))
-    checks_df = pd.DataFrame(checks, columns=["check", "value", "limit", "source", "passed",
-                                              "message"]).astype({"passed": object})
     failed = tuple(f"{campaign.name}: {r['check']}: {r['message']}" for r in checks
                    if r["passed"] is False)
-    if warn:
-        for text in failed:
-            warnings.warn(text, ConditionsWarning, stacklevel=2)
 
     notes: list[str] = []
-    n_speeds = len(set(np.round(per_run["speed_level"], 6)))
+    n_speeds = len(set(np.round(per_run_columns["speed_level"], 6)))
     n_depths = len(set(np.round(depth[np.isfinite(depth)], 6)))
     if n_speeds > 1 or n_depths > 1:
         notes.append(f"the campaign spans {n_speeds} speed(s) and {max(n_depths, 1)} depth(s): "
@@ -382,17 +409,32 @@ def test_conditions(campaign: Campaign, *, warn: bool = True) -> TestConditions:
     if nu is None:
         notes.append("no viscosity: give [facility] water_temperature (ITTC tables) or "
                      "[water] nu for the Reynolds numbers")
-    table = _table(campaign, fac, water, per_run, swept, beta_max)
-    return TestConditions(campaign=campaign.name, facility=campaign.facility, water=water,
-                          table=table, runs=per_run, checks=checks_df, notes=tuple(notes),
-                          failed=failed)
+    table_rows = _table_rows(campaign, fac, water, per_run_columns, swept, beta_max)
+    return TestConditions(
+        campaign=campaign.name, facility=campaign.facility, water=water,
+        table=Deferred(lambda: pd.DataFrame(table_rows, columns=list(_TABLE_COLUMNS)).astype(
+            {"value": object}), table_rows),
+        runs=Deferred(lambda: pd.DataFrame(per_run_columns, index=(
+            _run_index(campaign) if index is None else index)), per_run_columns),
+        checks=Deferred(lambda: pd.DataFrame(checks, columns=list(_CHECK_COLUMNS)).astype(
+            {"passed": object}), checks),
+        notes=tuple(notes), failed=failed)
+
+
+_TABLE_COLUMNS = ("quantity", "value", "unit", "source")
+_CHECK_COLUMNS = ("check", "value", "limit", "source", "passed", "message")
 
 
 test_conditions.__test__ = False        # type: ignore[attr-defined]  # not a pytest test
 
+# The tables are made when first read: loading a campaign computes its conditions for the
+# warnings alone.
+defer_fields(TestConditions, ("table", "runs", "checks"))
 
-def _table(campaign: Campaign, fac: Facility, water: Mapping[str, Any], per_run: pd.DataFrame,
-           swept: float, beta_max: float) -> pd.DataFrame:
+
+def _table_rows(campaign: Campaign, fac: Facility, water: Mapping[str, Any],
+                per_run: Mapping[str, np.ndarray], swept: float, beta_max: float
+                ) -> list[tuple[str, Any, str, str]]:
     rows: list[tuple[str, Any, str, str]] = []
     for key, (_, unit, _what) in _KEYS.items():
         value = getattr(fac, key)
@@ -401,17 +443,17 @@ def _table(campaign: Campaign, fac: Facility, water: Mapping[str, Any], per_run:
         rows.append((key, value, unit, "[facility]" if value is not None else "not given"))
     rows += [("rho", water["rho"], "kg/m^3", water["rho_source"] or ""),
              ("nu", water["nu"], "m^2/s", water["nu_source"] or "not given"),
-             ("Fn_min", float(per_run["Fn"].min()), "", "U / sqrt(g L)"),
-             ("Fn_max", float(per_run["Fn"].max()), "", "U / sqrt(g L)"),
-             ("Re_min", _finite(per_run["Re"].min()), "", "U L / nu"),
-             ("Re_max", _finite(per_run["Re"].max()), "", "U L / nu"),
-             ("h_over_d", _finite(per_run["h_over_d"].min()), "", "water_depth / d_m"),
+             ("Fn_min", _nan_extreme(per_run["Fn"], "min"), "", "U / sqrt(g L)"),
+             ("Fn_max", _nan_extreme(per_run["Fn"], "max"), "", "U / sqrt(g L)"),
+             ("Re_min", _finite(_nan_extreme(per_run["Re"], "min")), "", "U L / nu"),
+             ("Re_max", _finite(_nan_extreme(per_run["Re"], "max")), "", "U L / nu"),
+             ("h_over_d", _finite(_nan_extreme(per_run["h_over_d"], "min")), "",
+              "water_depth / d_m"),
              ("W_over_L", fac.tank_width / campaign.ship.L if fac.tank_width else None, "",
               "tank_width / L"),
              ("swept_width_over_L", swept / campaign.ship.L, "",
               f"(L |sin beta| + B cos beta) / L at |beta| = {math.degrees(beta_max):.3g} deg")]
-    return pd.DataFrame(rows, columns=["quantity", "value", "unit", "source"]).astype(
-        {"value": object})
+    return rows
 
 
 def _finite(value: Any) -> float | None:

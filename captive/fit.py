@@ -54,6 +54,7 @@ import numpy as np
 import pandas as pd
 
 from ._distributions import norm_ppf, t_ppf
+from ._lazy import Deferred, data_of, defer_fields
 from ._lsq import EquationProblem, loo_residuals
 from ._plain import UNDEFINED_KEY, plain_with_notes, to_plain
 from ._summary import Summary, SummaryTable
@@ -435,60 +436,18 @@ class FitResult:
         return self.summary().as_html()
 
 
-class _Deferred:
-    """A field value made on first access: ``build()`` gives it; ``data`` keeps what it is
-    made from, for the library's own readers that need no table (:func:`_coefficient_data`)."""
-
-    __slots__ = ("build", "data")
-
-    def __init__(self, build: Any, data: Any = None) -> None:
-        self.build = build
-        self.data = data
-
-
-class _DeferredField:
-    """A dataclass field that may be given as a :class:`_Deferred`: the value is built when the
-    attribute is first read, and kept. Any other value is stored and read as it is."""
-
-    def __init__(self, name: str) -> None:
-        self.name = name
-
-    def __get__(self, obj: Any, owner: Any = None) -> Any:
-        if obj is None:
-            return self
-        value = obj.__dict__[self.name]
-        if type(value) is _Deferred:
-            value = value.build()
-            obj.__dict__[self.name] = value
-        return value
-
-    def __set__(self, obj: Any, value: Any) -> None:
-        obj.__dict__[self.name] = value
-
-
 # The tables of a fit are made on first access (most readers of a batch never read them):
-# ``fit`` gives them as _Deferred; results made elsewhere (converted, PMM) give the tables.
-_DEFERRED_FIELDS = ("coefficients", "diagnostics", "covariance", "residuals")
-for _name in _DEFERRED_FIELDS:
-    setattr(FitResult, _name, _DeferredField(_name))
-
-
-def _getstate(self: FitResult) -> dict[str, Any]:
-    for name in _DEFERRED_FIELDS:             # pickled built: a _Deferred holds closures
-        getattr(self, name)
-    return dict(self.__dict__)
-
-
-FitResult.__getstate__ = _getstate  # type: ignore[method-assign]
+# ``fit`` gives them as Deferred; results made elsewhere (converted, PMM) give the tables.
+defer_fields(FitResult, ("coefficients", "diagnostics", "covariance", "residuals"))
 
 
 def _coefficient_data(result: FitResult) -> dict[str, list[Any]]:
     """The coefficient table as columns of plain values (``name, value, stderr, ci_low,
     ci_high, equation, fixed, stage, vif``), without making the DataFrame when the fit has
     not made it yet."""
-    raw = result.__dict__.get("coefficients")
-    if type(raw) is _Deferred and raw.data is not None:
-        return raw.data
+    data = data_of(result, "coefficients")
+    if data is not None:
+        return data
     table = result.coefficients
     out: dict[str, list[Any]] = {"name": [str(n) for n in table.index]}
     for column in table.columns:
@@ -577,6 +536,16 @@ def design_matrix(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray) 
     return np.column_stack([t.column(beta, r_prime) for t in terms])
 
 
+def _design(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray,
+            columns: Mapping[str, np.ndarray] | None = None) -> np.ndarray:
+    """:func:`design_matrix`, from ``columns`` (each term's column at these runs) if given."""
+    if columns is None:
+        return design_matrix(terms, beta, r_prime)
+    if not terms:
+        return np.empty((beta.size, 0))
+    return np.column_stack([columns[t.name] for t in terms])
+
+
 def _matrix_arrays(beta: Any, r_prime: Any, degrees: bool) -> tuple[np.ndarray, np.ndarray]:
     beta = np.atleast_1d(np.asarray(beta, dtype=float))
     beta = np.deg2rad(beta) if degrees else beta
@@ -651,12 +620,19 @@ def determinable_terms(model: str | ModelForm, beta: Any, r_prime: Any,
     form = get_model(model)
     names = list(terms) if terms is not None else list(form.names)
     beta, r_prime = _matrix_arrays(beta, r_prime, degrees)
+    return _determinable_terms(form, beta, r_prime, names)
+
+
+def _determinable_terms(form: ModelForm, beta: np.ndarray, r_prime: np.ndarray,
+                        names: Sequence[str], columns: Mapping[str, np.ndarray] | None = None
+                        ) -> tuple[list[str], dict[str, str], dict[str, str]]:
+    """:func:`determinable_terms` of float arrays, with the terms' columns if at hand."""
     kept: list[str] = []
     reasons: dict[str, str] = {}
     advice: dict[str, str] = {}
     for eq in form.equations:
         eq_terms = [form.term(n) for n in names if form.term(n).equation == eq]
-        k, why, add = _determinable(eq_terms, beta, r_prime)
+        k, why, add = _determinable(eq_terms, beta, r_prime, columns)
         kept += k
         reasons |= why
         advice |= add
@@ -717,13 +693,14 @@ def _zero_reason(term: Term, beta: np.ndarray, r_prime: np.ndarray) -> tuple[str
         "runs where its regressor is not zero"
 
 
-def _determinable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray
+def _determinable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray,
+                  columns: Mapping[str, np.ndarray] | None = None
                   ) -> tuple[list[str], dict[str, str], dict[str, str]]:
     if not terms:
         return [], {}, {}
-    if not _unidentifiable(terms, beta, r_prime):
+    X = _design(terms, beta, r_prime, columns)
+    if not _unidentifiable(terms, beta, r_prime, X):
         return [t.name for t in terms], {}, {}
-    X = design_matrix(terms, beta, r_prime)
     norms = np.linalg.norm(X, axis=0)
     reasons: dict[str, str] = {}
     advice: dict[str, str] = {}
@@ -756,9 +733,10 @@ def _determinable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray
     return [terms[j].name for j in sorted(kept)], reasons, advice
 
 
-def _unidentifiable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray
-                    ) -> dict[str, str]:
-    X = design_matrix(terms, beta, r_prime)
+def _unidentifiable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray,
+                    X: np.ndarray | None = None) -> dict[str, str]:
+    if X is None:
+        X = design_matrix(terms, beta, r_prime)
     problems: dict[str, str] = {}
     norms = np.linalg.norm(X, axis=0)
     for term, norm in zip(terms, norms, strict=True):
@@ -980,6 +958,19 @@ def _fit_stages(method: str, X: np.ndarray, y: np.ndarray, w: np.ndarray,
                 stages: Sequence[tuple[np.ndarray, np.ndarray]], norm: Any,
                 equation: str, campaign: str) -> _Solved:
     n, p = X.shape
+    if len(stages) == 1 and len(stages[0][0]) == p and bool(np.all(stages[0][1])):
+        # a joint fit of every term to every run: no selection to make
+        if n <= p:
+            raise FitError(f"{campaign}: equation {equation} has {p} terms to fit to {n} "
+                           "runs; need more runs than terms to estimate the uncertainty")
+        try:
+            res = _solve(method, y, X, w, norm)
+        except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
+            raise FitError(f"{campaign}: equation {equation}: the {method.upper()} fit failed "
+                           f"({type(exc).__name__}: {exc})") from None
+        return _Solved(params=np.array(res.params, dtype=float), cov=np.array(res.cov),
+                       df=np.full(p, res.df_resid), weights=np.array(res.weights, dtype=float),
+                       sigma=res.sigma)
     params = np.zeros(p)
     cov = np.zeros((p, p))
     df = np.zeros(p)
@@ -1064,13 +1055,14 @@ def _covariance_frames(covs: Mapping[str, tuple[list[str], np.ndarray]]
 def _solve_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str, float],
                      arrays: Mapping[str, _EquationArrays], beta: np.ndarray,
                      r_prime: np.ndarray, *, method: str, staged: bool,
-                     robust_norm: str | None, alpha: float, campaign: str, run_ids: Any
-                     ) -> tuple[list[dict[str, Any]], dict[str, dict[str, Any]],
+                     robust_norm: str | None, alpha: float, campaign: str, run_ids: Any,
+                     columns: Mapping[str, np.ndarray] | None = None) -> tuple[list[dict[str, Any]], dict[str, dict[str, Any]],
                                 dict[str, tuple[list[str], np.ndarray]],
                                 dict[str, EquationProblem], dict[str, dict[str, float]],
                                 dict[str, np.ndarray]]:
     """:func:`_fit_equations` with each covariance as ``(names, matrix)``; ``run_ids`` (the
-    run ids, for RLM's down-weighted runs) may be a callable that gives them."""
+    run ids, for RLM's down-weighted runs) may be a callable that gives them; ``columns``:
+    each term's regressor at the runs, if made already."""
     norm = ROBUST_NORMS[robust_norm or "huber"] if method == "rlm" else None
     is_ott = r_prime == 0
     rows_all = np.ones(beta.size, dtype=bool)
@@ -1083,9 +1075,9 @@ def _solve_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
     for eq, arr in arrays.items():
         est = [form.term(n) for n in chosen if form.term(n).equation == eq]
         fix = [t for t in form.equation_terms(eq) if t.name in fixed]
-        X = design_matrix(est, beta, r_prime)
+        X = _design(est, beta, r_prime, columns)
         y_obs = arr.y_obs
-        offset = (design_matrix(fix, beta, r_prime) @ np.array([fixed[t.name] for t in fix])
+        offset = (_design(fix, beta, r_prime, columns) @ np.array([fixed[t.name] for t in fix])
                   if fix else np.zeros(beta.size))
         y = y_obs - offset
         w_abs = arr.weights
@@ -1108,6 +1100,7 @@ def _solve_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
             if len(cols) or not p:
                 used |= rows
         n_used = int(used.sum())
+        every = n_used == beta.size              # every run in the fit: no selection to make
         resid = y - X @ solved.params
         problem = EquationProblem(equation=eq, names=tuple(t.name for t in est), X=X, y=y,
                                   weights=solved.weights, stages=tuple(stages),
@@ -1121,7 +1114,9 @@ def _solve_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
         q = norm_ppf(1 - alpha / 2) if method == "rlm" else t_ppf(1 - alpha / 2, solved.df)
         se = np.sqrt(np.diag(solved.cov))
         vif = np.full(p, np.nan)
-        for cols, rows in stages:
+        if not staged and p:
+            vif[:] = variance_inflation(X)
+        for cols, rows in stages if staged else ():
             cols = np.asarray(cols, dtype=int)
             if cols.size:
                 vif[cols] = variance_inflation(X[np.ix_(np.asarray(rows, dtype=bool), cols)])
@@ -1144,10 +1139,10 @@ def _solve_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
         names = [t.name for t in est]
         covs[eq] = (names, solved.cov)
 
-        r_used = resid[used]
+        r_used = resid if every else resid[used]
         ss_res = float(np.sum(r_used**2))
-        y_used = y_obs[used]
-        wn = w[used]
+        y_used = y_obs if every else y_obs[used]
+        wn = w if every else w[used]
         if method == "wls":
             mean_w = float(np.sum(wn * y_used) / np.sum(wn))
             ss_tot = float(np.sum(wn * (y_used - mean_w) ** 2))
@@ -1163,8 +1158,9 @@ def _solve_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
             llf = (-0.5 * n_used * (np.log(2 * np.pi) + np.log(ssr_w / n_used) + 1)
                    + 0.5 * float(np.sum(np.log(wn))))
             aic, bic = -2 * llf + 2 * p, -2 * llf + p * np.log(n_used)
-        loo_used = loo[used]
-        design = X[used] * (np.sqrt(wn)[:, None] if method == "wls" else 1.0)
+        loo_used = loo if every else loo[used]
+        design = X if every and method != "wls" else (
+            X[used] * (np.sqrt(wn)[:, None] if method == "wls" else 1.0))
         diags[eq] = {
             "n": n_used, "p": p, "df_resid": dof, "rmse": np.sqrt(ss_res / n_used),
             "sigma": solved.sigma,
@@ -1173,7 +1169,8 @@ def _solve_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
             "condition_number_scaled": (_condition_number(design / np.linalg.norm(design,
                                                                                   axis=0))
                                         if p else 1.0),
-            "max_vif": float(np.nanmax(vif)) if p else np.nan,
+            "max_vif": (float(vif.max()) if not np.isnan(vif).any() else float(np.nanmax(vif)))
+            if p else np.nan,
             "aic": aic, "bic": bic,
             "loo_rmse": float(np.sqrt(np.mean(loo_used**2))),
             "chi2_reduced": (float(np.sum(w_abs[used] * r_used**2) / dof)
@@ -1207,14 +1204,16 @@ def _diagnostic_frame(diags: Mapping[str, Mapping[str, Any]]) -> pd.DataFrame:
     return diagnostics
 
 
-def _residual_frame(runs: pd.DataFrame, beta: np.ndarray, r_prime: np.ndarray,
+def _residual_frame(campaign: Campaign, beta: np.ndarray, r_prime: np.ndarray,
                     resid_cols: Mapping[str, np.ndarray]) -> pd.DataFrame:
+    runs = campaign.runs
     columns = {"test": runs["test"].to_numpy(), "beta": beta, "r_prime": r_prime, **resid_cols}
     return pd.DataFrame(columns, index=runs.index.astype(str))
 
 
 def _choose_terms(form: ModelForm, campaign: str, beta: np.ndarray, r_prime: np.ndarray,
-                  candidates: list[str], staged: bool, drop: bool
+                  candidates: list[str], staged: bool, drop: bool,
+                  columns: Mapping[str, np.ndarray] | None = None
                   ) -> tuple[list[str], dict[str, str], dict[str, str]]:
     """The terms to estimate; those left out with their reasons and the runs to add."""
     is_ott = r_prime == 0
@@ -1237,7 +1236,10 @@ def _choose_terms(form: ModelForm, campaign: str, beta: np.ndarray, r_prime: np.
     reasons: dict[str, str] = {}
     advice: dict[str, str] = {}
     for names, rows, label in parts:
-        k, why, add = determinable_terms(form, beta[rows], r_prime[rows], names)
+        if label:
+            k, why, add = determinable_terms(form, beta[rows], r_prime[rows], names)
+        else:                                   # every run: the columns made once serve
+            k, why, add = _determinable_terms(form, beta, r_prime, names, columns)
         kept += k
         if label:
             why = {n: f"{w} (staged fit: {label} runs only)" for n, w in why.items()}
@@ -1323,9 +1325,8 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
         if not np.isfinite(value):
             raise FitError(f"fixed coefficient {name} = {value!r} is not a finite number")
 
-    runs = campaign.runs
-    beta = runs["beta"].to_numpy(dtype=float)
-    r_prime = runs["r_prime"].to_numpy(dtype=float)
+    beta = np.asarray(campaign.column("beta"), dtype=float)
+    r_prime = np.asarray(campaign.column("r_prime"), dtype=float)
     is_ott = r_prime == 0
     omitted: dict[str, str] = {}
     if terms is None:
@@ -1343,8 +1344,10 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
         raise FitError(f"{campaign.name}: a staged fit needs both OTT runs (for the "
                        "pure-drift terms) and RAT runs (for the r' terms); this campaign has "
                        f"{int(is_ott.sum())} OTT and {int((~is_ott).sum())} RAT runs")
+    columns = {t.name: t.column(beta, r_prime) for t in form.terms}
     chosen, left_out, runs_to_add = _choose_terms(form, campaign.name, beta, r_prime,
-                                                  candidates, staged, undetermined == "drop")
+                                                  candidates, staged, undetermined == "drop",
+                                                  columns)
     for name, why in left_out.items():
         add = runs_to_add.get(name)
         omitted[name] = f"{why} (to determine it: {add})" if add else why
@@ -1358,13 +1361,14 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
         if method == "wls":
             w_abs = standard_error_weights(campaign, eq)
         else:
-            w_abs = np.ones(len(runs))
-        arrays[eq] = _EquationArrays(y_obs=runs[RESPONSE[eq]].to_numpy(dtype=float),
-                                     weights=w_abs)
+            w_abs = np.ones(beta.size)
+        arrays[eq] = _EquationArrays(y_obs=np.asarray(campaign.column(RESPONSE[eq]),
+                                                      dtype=float), weights=w_abs)
     fitted = _solve_equations(form, chosen, fixed, arrays, beta, r_prime, method=method,
                               staged=staged, robust_norm=robust_norm, alpha=alpha,
                               campaign=campaign.name,
-                              run_ids=lambda: runs.index.astype(str))
+                              run_ids=lambda: campaign.runs.index.astype(str),
+                              columns=columns)
     coef_rows, diags, covs, problems_out, down, resid_cols = fitted
     if not coef_rows:
         raise FitError(f"{campaign.name}: nothing to fit (no terms chosen)")
@@ -1384,16 +1388,16 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
     conventions = Conventions(system="L*d", basis=form.basis,
                               inertia_removed=campaign.inertia_removed, added_mass="measured")
     result = FitResult(campaign=campaign.name, model=form.name,
-                       coefficients=_Deferred(lambda: _coefficient_frame(coef_rows),
+                       coefficients=Deferred(lambda: _coefficient_frame(coef_rows),
                                               _coefficient_columns(coef_rows)),
-                       diagnostics=_Deferred(lambda: _diagnostic_frame(diags), diags),
+                       diagnostics=Deferred(lambda: _diagnostic_frame(diags), diags),
                        conventions=conventions, omitted=omitted,
                        n_runs=campaign.n_runs, method=method, alpha=alpha,
-                       covariance=_Deferred(lambda: _covariance_frames(covs), covs),
+                       covariance=Deferred(lambda: _covariance_frames(covs), covs),
                        staged=bool(staged),
                        robust_norm=robust_norm if method == "rlm" else None,
                        downweighted=down,
-                       residuals=_Deferred(lambda: _residual_frame(runs, beta, r_prime,
+                       residuals=Deferred(lambda: _residual_frame(campaign, beta, r_prime,
                                                                    resid_cols)),
                        notes=tuple(notes), model_form=form, problems=problems_out,
                        runs_to_add={n: runs_to_add[n] for n in omitted if n in runs_to_add},

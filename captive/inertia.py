@@ -184,13 +184,12 @@ def check_declaration(campaign: Any, result: Any) -> str | None:
 
     from .fit import _coefficient_data
 
-    runs = campaign.runs
     coefficients = _coefficient_data(result)          # columns of plain values, by name
     fitted = set(coefficients["name"])
     if not getattr(campaign, "has_rat", False) or "Yr" not in _linear_names(result, fitted):
         return None
-    near = (runs["test"].to_numpy() == "RAT") & (
-        np.abs(runs["beta_deg"].to_numpy(dtype=float)) <= NEAR_ZERO_DRIFT_DEG)
+    near = (campaign.column("test") == "RAT") & (
+        np.abs(np.asarray(campaign.column("beta_deg"), dtype=float)) <= NEAR_ZERO_DRIFT_DEG)
     if int(near.sum()) < 2:
         return None
     names = _linear_names(result, fitted)
