@@ -11,6 +11,7 @@ from typing import Any
 
 import pandas as pd
 
+from ._table import TableMap
 from .campaign import Campaign
 from .errors import CaptiveError
 from .finite import check_fit, check_tables
@@ -64,7 +65,7 @@ def analyse(campaign: Campaign, model: str = "inoue1981", **fit_options: Any) ->
         return analysis
     result = check_fit(fit(campaign, model=model, **fit_options))
     formulas = estimate_all(campaign)
-    tables: dict[str, pd.DataFrame] = {}
+    tables = TableMap()              # each DataFrame made when read (reports need none)
     notes: list[str] = []
     for name, why in result.omitted.items():
         notes.append(f"{name} left out: {why}")
@@ -75,7 +76,8 @@ def analyse(campaign: Campaign, model: str = "inoue1981", **fit_options: Any) ->
     tables.update(_manoeuvre_tables(campaign, notes))
     from .ittc import ittc_tables  # test conditions and the uncertainty budget (ITTC)
 
-    ittc = ittc_tables(campaign, result, tables.get("coefficient_comparison"))
+    ittc = ittc_tables(campaign, result, tables.table("coefficient_comparison")
+                       if "coefficient_comparison" in tables else None)
     tables.update(ittc.tables)
     notes.extend(ittc.notes)
     check_tables(campaign.name, tables)
@@ -84,22 +86,22 @@ def analyse(campaign: Campaign, model: str = "inoue1981", **fit_options: Any) ->
 
 
 def _comparison_tables(campaign: Campaign, result: FitResult,
-                       formulas: Mapping[str, Estimate]) -> dict[str, pd.DataFrame]:
+                       formulas: Mapping[str, Estimate]) -> dict[str, Any]:
     """The formula comparison and course-stability tables of the one fit made.
 
     Coefficients are compared only with formula sets of the fit's model form and conventions;
     force curves with every set (:mod:`captive.compare`); C and the levers from the fit and from
     every set (:mod:`captive.stability`).
     """
-    from .compare import coefficient_table, force_curve_rms
-    from .stability import course_stability
+    from .compare import _coefficient_table, _force_curve_rms
+    from .stability import _course_stability
 
     fits = {result.model: result}
     drop = ["campaign"]
-    return {
-        "coefficient_comparison": coefficient_table(campaign, fits, formulas).drop(columns=drop),
-        "force_curves": force_curve_rms(campaign, result, formulas).drop(columns=drop),
-        "course_stability": course_stability(campaign, fits, formulas).drop(columns=drop),
+    return {    # plain tables: each DataFrame made when read
+        "coefficient_comparison": _coefficient_table(campaign, fits, formulas).drop(drop),
+        "force_curves": _force_curve_rms(campaign, result, formulas).drop(drop),
+        "course_stability": _course_stability(campaign, fits, formulas).drop(drop),
     }
 
 

@@ -40,7 +40,7 @@ from .analysis import analyse
 from .atomic import atomic_write_bytes
 from .campaign import load_campaign
 from .errors import BatchError, CaptiveError, OutputLockedError
-from .report import batch_report, campaign_report, coefficient_rows
+from .report import batch_report, campaign_report, coefficient_table
 from .report.writers import FORMATS, render_table_csv, write_report
 
 __all__ = ["CampaignOutcome", "RefitSummary", "discover", "discover_all", "input_hash", "refit",
@@ -360,7 +360,7 @@ def run_campaign(job: CampaignJob) -> CampaignOutcome:
             figures = {}
             if "html" in job.formats:
                 figures = _figures(analysis)
-            rows = coefficient_rows(analysis)
+            rows = coefficient_table(analysis)
             report = campaign_report(analysis, figures=figures, coefficients=rows)
             files = write_report(report, out, stem, job.formats, tmp_dir=job.tmp_dir)
         except CaptiveError as exc:
@@ -369,7 +369,7 @@ def run_campaign(job: CampaignJob) -> CampaignOutcome:
             where = traceback.extract_tb(exc.__traceback__)[-1]
             return _failed(job, out, f"{src}: internal error {type(exc).__name__}: {exc} "
                            f"(at {Path(where.filename).name}:{where.lineno})", (), start)
-    records = {"path": [job.relative] * len(rows), **rows.to_dict(orient="list")}
+    records = {"path": [job.relative] * len(rows), **rows.lists()}
     notes = tuple(_one_line(str(w.message)) for w in caught)
     written = [str(p) for p in files]
     state = {"status": "ok", "hash": digest, "name": campaign.name, "warnings": list(notes),

@@ -121,8 +121,14 @@ def nominal_levels(values: Any, tolerance: float) -> np.ndarray:
         if idx.size == 0:
             continue
         order = idx[np.argsort(v[idx])]
-        breaks = np.flatnonzero(np.diff(v[order]) > tolerance) + 1
-        for group in np.split(order, breaks):
+        ordered = v[order]
+        breaks = np.flatnonzero(np.diff(ordered) > tolerance) + 1
+        starts = np.concatenate([[0], breaks])
+        ends = np.concatenate([breaks, [ordered.size]])
+        same = ordered[starts] == ordered[ends - 1]     # a group of equal values: its value
+        out[order] = np.repeat(ordered[starts], ends - starts)
+        for start, end in zip(starts[~same].tolist(), ends[~same].tolist(), strict=True):
+            group = order[start:end]
             out[group] = np.median(v[group])      # exact when the values are equal
     return out
 

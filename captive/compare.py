@@ -46,9 +46,10 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
+from ._distributions import t_ppf
 from ._plain import records
+from ._table import Table
 from ._warn import warn
 from .campaign import R_PRIME_TOLERANCE, Campaign, load_campaign, nominal_levels
 from .errors import CampaignError, CaptiveError, RegressionWarning
@@ -166,6 +167,19 @@ def coefficient_table(campaign: Campaign, fits: Mapping[str, FitResult],
         fit left out (e.g. r' terms of an OTT-only campaign) or the set does not give are not
         listed.
     """
+    return _coefficient_table(campaign, fits, estimates).frame()
+
+
+_COEFFICIENT_TABLE_COLUMNS = (
+    "campaign", "set", "model", "name", "equation", "fitted", "stderr", "ci_low", "ci_high",
+    "formula", "difference", "ratio", "inside_ci", "fixed", "system", "basis", "added_mass")
+
+
+def _coefficient_table(campaign: Campaign, fits: Mapping[str, FitResult],
+                       estimates: Mapping[str, Estimate] | None = None) -> Table:
+    """:func:`coefficient_table` as a plain table (the DataFrame made when asked for)."""
+    from .fit import _coefficient_data
+
     rows = []
     for set_name, est in _estimates(campaign, estimates).items():
         fs = REGISTRY[set_name]
@@ -175,28 +189,26 @@ def coefficient_table(campaign: Campaign, fits: Mapping[str, FitResult],
         conv = result.conventions
         if (conv.system, conv.basis, conv.added_mass) != (fs.system, fs.basis, fs.added_mass):
             continue
-        coefs = result.coefficients
+        data = _coefficient_data(result)
+        position = {str(n): i for i, n in enumerate(data["name"])}
         for name, value in est.values.items():
-            if name not in coefs.index:
+            i = position.get(name)
+            if i is None:
                 continue
-            row = coefs.loc[name]
-            fitted = float(row["value"])
-            is_fixed = bool(row.get("fixed", False))
+            fitted = float(data["value"][i])
+            is_fixed = bool(data["fixed"][i]) if "fixed" in data else False
+            ci_low, ci_high = data["ci_low"][i], data["ci_high"][i]
             rows.append({
                 "campaign": campaign.name, "set": set_name, "model": fs.model, "name": name,
-                "equation": str(row["equation"]), "fitted": fitted,
-                "stderr": float(row["stderr"]), "ci_low": float(row["ci_low"]),
-                "ci_high": float(row["ci_high"]), "formula": float(value),
+                "equation": str(data["equation"][i]), "fitted": fitted,
+                "stderr": float(data["stderr"][i]), "ci_low": float(ci_low),
+                "ci_high": float(ci_high), "formula": float(value),
                 "difference": float(value) - fitted,
                 "ratio": float(value) / fitted if fitted != 0 else math.nan,
-                "inside_ci": (None if is_fixed else
-                              bool(row["ci_low"] <= value <= row["ci_high"])),
+                "inside_ci": (None if is_fixed else bool(ci_low <= value <= ci_high)),
                 "fixed": is_fixed,
                 "system": fs.system, "basis": fs.basis, "added_mass": fs.added_mass})
-    columns = ["campaign", "set", "model", "name", "equation", "fitted", "stderr", "ci_low",
-               "ci_high", "formula", "difference", "ratio", "inside_ci", "fixed", "system",
-               "basis", "added_mass"]
-    return pd.DataFrame(rows, columns=columns)
+    return Table.from_rows(rows, _COEFFICIENT_TABLE_COLUMNS)
 
 
 # --- force curves -------------------------------------------------------------------------------
@@ -217,8 +229,8 @@ def curve_domain(campaign: Campaign, n_beta: int = N_BETA) -> pd.DataFrame:
 def _domain_arrays(campaign: Campaign, n_beta: int, *, pure_drift_only: bool = False
                    ) -> tuple[np.ndarray, np.ndarray]:
     """``(r', beta)`` of :func:`curve_domain` as arrays (only r' = 0 when asked)."""
-    r = nominal_levels(campaign.runs["r_prime"].to_numpy(), R_PRIME_TOLERANCE)
-    b = campaign.runs["beta"].to_numpy()
+    r = nominal_levels(campaign.column("r_prime"), R_PRIME_TOLERANCE)
+    b = campaign.column("beta")
     rs, bs = [], []
     for level in np.unique(r):
         if pure_drift_only and level != 0:
@@ -291,14 +303,29 @@ def force_curve_rms(campaign: Campaign, reference: FitResult,
         ``n_runs`` and ``terms_given`` (how many of the model form's terms in that equation the
         set gives).
     """
+    return _force_curve_rms(campaign, reference, estimates, n_beta=n_beta).frame()
+
+
+_RMS_COLUMNS = ("campaign", "set", "model", "equation", "reference", "rms", "rms_runs",
+                "measured_range", "relative", "relative_runs", "n_curve_points", "n_runs",
+                "terms_given")
+
+
+def _force_curve_rms(campaign: Campaign, reference: FitResult,
+                     estimates: Mapping[str, Estimate] | None = None, *,
+                     n_beta: int = N_BETA) -> Table:
+    """:func:`force_curve_rms` as a plain table (the DataFrame made when asked for)."""
+    from .fit import _predicted
+
     estimates = _estimates(campaign, estimates)
     drift_only = not reference.fits_yaw_rate
     curve_r, curve_b = _domain_arrays(campaign, n_beta, pure_drift_only=drift_only)
-    fitted = reference.predict(curve_b, curve_r)
-    runs = campaign.runs
-    if drift_only:
-        runs = runs[runs["r_prime"] == 0]
-    b, r = runs["beta"].to_numpy(), runs["r_prime"].to_numpy()
+    fitted = _predicted(reference, np.asarray(curve_b, dtype=float),
+                        np.asarray(curve_r, dtype=float))
+    b, r = campaign.column("beta"), campaign.column("r_prime")
+    keep = r == 0 if drift_only else None
+    if keep is not None:
+        b, r = b[keep], r[keep]
     rows = []
     for set_name, est in estimates.items():
         model = REGISTRY[set_name].model
@@ -307,11 +334,13 @@ def force_curve_rms(campaign: Campaign, reference: FitResult,
         form = get_model(model)
         for eq in ("Y", "N"):
             col = f"{eq}_prime"
-            if col not in fitted.columns or curve_b.size == 0:
+            if col not in fitted or curve_b.size == 0:
                 continue
-            measured = runs[col].to_numpy()
+            measured = campaign.column(col)
+            if keep is not None:
+                measured = measured[keep]
             span = float(measured.max() - measured.min())
-            rms = float(np.sqrt(np.mean((on_curves[col] - fitted[col].to_numpy()) ** 2)))
+            rms = float(np.sqrt(np.mean((on_curves[col] - fitted[col]) ** 2)))
             rms_runs = float(np.sqrt(np.mean((at_runs[f"{eq}_prime"] - measured) ** 2)))
             terms = form.equation_terms(eq)
             rows.append({
@@ -322,10 +351,7 @@ def force_curve_rms(campaign: Campaign, reference: FitResult,
                 "relative_runs": rms_runs / span if span > 0 else math.nan,
                 "n_curve_points": int(curve_b.size), "n_runs": len(measured),
                 "terms_given": f"{sum(t.name in est.values for t in terms)}/{len(terms)}"})
-    columns = ["campaign", "set", "model", "equation", "reference", "rms", "rms_runs",
-               "measured_range", "relative", "relative_runs", "n_curve_points", "n_runs",
-               "terms_given"]
-    return pd.DataFrame(rows, columns=columns)
+    return Table.from_rows(rows, _RMS_COLUMNS)
 
 
 # --- one campaign, all of it --------------------------------------------------------------------
@@ -617,7 +643,7 @@ def _line(x: np.ndarray, y: np.ndarray, alpha: float, degree: int = 1, *,
     if dof > 0:
         s2 = float(resid @ resid) / dof
         cov = s2 * np.linalg.inv(X.T @ X)
-        q = float(stats.t.ppf(1 - alpha / 2, dof))
+        q = float(t_ppf(1 - alpha / 2, dof))
         for j, key in ((0, "slope"), (1, "intercept")):
             se = math.sqrt(cov[j, j])
             out[f"{key}_stderr"] = se
@@ -653,7 +679,7 @@ def _within_line(x: np.ndarray, y: np.ndarray, ship: np.ndarray,
     if dof > 0:
         cov = float(resid @ resid) / dof * np.linalg.inv(X.T @ X)
         se = math.sqrt(cov[0, 0])
-        q = float(stats.t.ppf(1 - alpha / 2, dof))
+        q = float(t_ppf(1 - alpha / 2, dof))
         out.update(slope_stderr=se, slope_ci_low=float(coef[0]) - q * se,
                    slope_ci_high=float(coef[0]) + q * se)
     return out
@@ -968,3 +994,35 @@ def expanded_comparison(table: pd.DataFrame, budget: Any) -> pd.DataFrame:
     out["inside_U"] = [bool(lo <= f <= hi) if math.isfinite(u) else None for lo, f, hi, u in
                        zip(out["U_low"], out["formula"], out["U_high"], out["U"], strict=True)]
     return out
+
+
+def _expanded_comparison(table: Table, budget: Any) -> Table:
+    """:func:`expanded_comparison` of a plain coefficient table, as a plain table."""
+    from ._lazy import data_of
+
+    def build() -> pd.DataFrame:
+        return expanded_comparison(table.frame(), budget)
+
+    rows = data_of(budget, "coefficients")
+    if rows is None or table.columns is None:
+        return Table.from_frame(build())
+    by_name = {r["name"]: r for r in rows}
+    columns = dict(table.columns)
+    kinds = dict(table.kinds)
+    names, models = columns["name"], columns["model"]
+    pick = [n if (m == budget.model and n in by_name) else None
+            for n, m in zip(names, models, strict=True)]
+    for col in ("u_c", "U", "k"):
+        columns[col] = [float(by_name[n][col]) if isinstance(n, str) else math.nan
+                        for n in pick]
+        kinds[col] = "f"
+    fitted = np.asarray(columns["fitted"], dtype=float)
+    U = np.asarray(columns["U"], dtype=float)
+    columns["U_low"], columns["U_high"] = fitted - U, fitted + U
+    kinds["U_low"] = kinds["U_high"] = "f"
+    columns["inside_U"] = [bool(lo <= f <= hi) if math.isfinite(u) else None
+                           for lo, f, hi, u in zip(columns["U_low"].tolist(),
+                                                   columns["formula"], columns["U_high"].tolist(),
+                                                   columns["U"], strict=True)]
+    kinds.pop("inside_U", None)
+    return Table(columns, kinds, build=build)

@@ -36,33 +36,51 @@ def check_fit(result: Any) -> Any:
     (``loo_rmse`` may be undefined: a PMM fit has none, a run whose removal makes the design
     singular has none).
     """
-    coefficients: pd.DataFrame = result.coefficients
-    fields = [c for c in COEFFICIENT_FIELDS if c in coefficients.columns]
-    values = coefficients[fields].to_numpy(dtype=float)
+    from ._lazy import data_of
+
+    data = data_of(result, "coefficients")      # a fit's plain columns, if its table is not made
+    if data is not None:
+        fields = [c for c in COEFFICIENT_FIELDS if c in data]
+        values = np.array([data[c] for c in fields], dtype=float).T.reshape(-1, len(fields))
+        fixed = np.asarray(data["fixed"], dtype=bool)
+        index: Any = data["name"]
+    else:
+        coefficients: pd.DataFrame = result.coefficients
+        fields = [c for c in COEFFICIENT_FIELDS if c in coefficients.columns]
+        values = coefficients[fields].to_numpy(dtype=float)
+        fixed = (coefficients["fixed"].to_numpy(dtype=bool) if "fixed" in coefficients.columns
+                 else np.zeros(len(coefficients), dtype=bool))
+        index = coefficients.index
     ok = np.isfinite(values)
-    if "fixed" in coefficients.columns:
-        # a fixed coefficient has a value and no standard error or interval (NaN: undefined)
-        fixed = coefficients["fixed"].to_numpy(dtype=bool)
-        undefined = np.array([f != "value" for f in fields], dtype=bool)
-        ok |= fixed[:, None] & undefined[None, :] & np.isnan(values)
+    # a fixed coefficient has a value and no standard error or interval (NaN: undefined)
+    undefined = np.array([f != "value" for f in fields], dtype=bool)
+    ok |= fixed[:, None] & undefined[None, :] & np.isnan(values)
     if not ok.all():
         i, j = (int(k[0]) for k in np.nonzero(~ok))
         raise FitError(
-            f"{result.campaign}: coefficient {coefficients.index[i]}: {fields[j]} is "
+            f"{result.campaign}: coefficient {index[i]}: {fields[j]} is "
             f"{float(values[i, j])!r}, not a finite number (the runs' values are beyond what "
             "the fit can resolve: check their magnitudes and units)")
-    diagnostics: pd.DataFrame = result.diagnostics
-    try:
-        table = diagnostics.to_numpy(dtype=float)
-        names = list(diagnostics.columns)
-    except (TypeError, ValueError):                  # a column of text: the numeric ones
-        numeric = [c for c, s in diagnostics.items() if s.dtype.kind in "fiu"]
-        table, names = diagnostics[numeric].to_numpy(dtype=float), numeric
+    diags = data_of(result, "diagnostics")      # {equation: {name: value}}, if not made
+    if diags is not None:
+        eqs = list(diags)
+        names = list(next(iter(diags.values()))) if diags else []
+        table = np.array([[diags[eq][c] for c in names] for eq in eqs],
+                         dtype=float).reshape(len(eqs), len(names))
+    else:
+        diagnostics: pd.DataFrame = result.diagnostics
+        eqs = list(diagnostics.index)
+        try:
+            table = diagnostics.to_numpy(dtype=float)
+            names = list(diagnostics.columns)
+        except (TypeError, ValueError):              # a column of text: the numeric ones
+            numeric = [c for c, s in diagnostics.items() if s.dtype.kind in "fiu"]
+            table, names = diagnostics[numeric].to_numpy(dtype=float), numeric
     required = np.array([c in REQUIRED_DIAGNOSTICS for c in names], dtype=bool)
     bad = np.isinf(table) | (np.isnan(table) & required)
     if bad.any():
         i, j = (int(k[0]) for k in np.nonzero(bad))
-        raise FitError(f"{result.campaign}: equation {diagnostics.index[i]}: {names[j]} is "
+        raise FitError(f"{result.campaign}: equation {eqs[i]}: {names[j]} is "
                        f"{float(table[i, j])!r}, not a finite number (the runs' values are beyond "
                        "what the fit can resolve)")
     return result
@@ -74,13 +92,12 @@ def check_tables(campaign: str, tables: Mapping[str, pd.DataFrame]) -> None:
     NaN is a cell with nothing to say (a formula set without that coefficient); infinity is
     a number gone wrong.
     """
-    for name, table in tables.items():
-        for column, series in table.items():
-            if series.dtype.kind != "f":
-                continue
-            values = series.to_numpy()
-            inf = np.isinf(values)
-            if inf.any():
-                i = int(np.argmax(inf))
+    from ._table import plain_tables
+
+    for name, table in plain_tables(tables).items():
+        for column in table.float_columns():
+            i = table.first_infinite(column)
+            if i is not None:
+                value = float(np.asarray(table.column(column), dtype=float)[i])
                 raise FitError(f"{campaign}: table {name}: row {i + 1}, column {column} is "
-                               f"{float(values[i])!r}, not a finite number")
+                               f"{value!r}, not a finite number")

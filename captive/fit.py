@@ -208,7 +208,7 @@ class FitResult:
     def fits_yaw_rate(self) -> bool:
         """Whether the result has any r' term (estimated or fixed): it can predict at r' != 0."""
         return not self._left_out_r() and any(
-            self.form.term(str(n)).r_order > 0 for n in self.coefficients.index
+            self.form.term(str(n)).r_order > 0 for n in _coefficient_data(self)["name"]
             if str(n) in self.form.names)
 
     @property
@@ -308,6 +308,9 @@ class FitResult:
                            f"({', '.join(self._left_out_r())}: no RAT runs), so it cannot "
                            "predict at r' != 0")
         out: dict[str, np.ndarray] = {"beta": b, "r_prime": r}
+        if interval is None:
+            out.update(_predicted(self, b, r))
+            return pd.DataFrame(out)
         values = self.params
         for eq in self.diagnostics.index:
             total = np.zeros(b.size)
@@ -316,8 +319,6 @@ class FitResult:
                     total += values[term.name] * term.column(b, r)
             col = RESPONSE[eq]
             out[col] = total
-            if interval is None:
-                continue
             cov = self.covariance.get(eq)
             if cov is not None and cov.shape[0]:
                 Xe = design_matrix([form.term(n) for n in cov.index], b, r)
@@ -335,7 +336,8 @@ class FitResult:
         """The r' terms left out when the fit kept none at all (an OTT-only fit)."""
         form = self.form
         with_r = [t.name for t in form.terms if t.r_order > 0]
-        kept = [n for n in with_r if n in self.coefficients.index]
+        fitted = set(_coefficient_data(self)["name"])
+        kept = [n for n in with_r if n in fitted]
         return [] if kept or not with_r else [n for n in with_r if n in self.omitted]
 
     def _quantile(self, eq: str, alpha: float) -> float:
@@ -454,6 +456,52 @@ def _coefficient_data(result: FitResult) -> dict[str, list[Any]]:
         out[str(column)] = table[column].tolist()
     if "fixed" not in out:
         out["fixed"] = [False] * len(table)
+    return out
+
+
+def _diagnostic_data(result: FitResult) -> dict[str, dict[str, Any]]:
+    """``{equation: {diagnostic: value}}`` without making the diagnostics table."""
+    diags = data_of(result, "diagnostics")
+    if diags is not None:
+        return diags
+    return {str(eq): dict(row.items()) for eq, row in result.diagnostics.iterrows()}
+
+
+def _covariance_data(result: FitResult) -> dict[str, tuple[list[str], np.ndarray]]:
+    """``{equation: (names, covariance matrix)}`` without making the covariance tables."""
+    covs = data_of(result, "covariance")
+    if covs is not None:
+        return covs
+    return {eq: ([str(n) for n in c.index], c.to_numpy()) for eq, c in result.covariance.items()}
+
+
+def _residual_data(result: FitResult) -> dict[str, np.ndarray] | None:
+    """The residual columns (``<eq>_resid, <eq>_loo, <eq>_weight``), or None without runs."""
+    raw = result.__dict__.get("residuals")
+    if raw is None:
+        return None
+    data = data_of(result, "residuals")
+    if data is not None:
+        return data
+    return {str(c): result.residuals[c].to_numpy() for c in result.residuals.columns}
+
+
+def _predicted(result: FitResult, beta: np.ndarray, r_prime: np.ndarray
+               ) -> dict[str, np.ndarray]:
+    """``{X_prime, Y_prime, N_prime}`` as fitted (:meth:`FitResult.predict` without bands),
+    from the fit's plain columns: no table made."""
+    data = _coefficient_data(result)
+    values = dict(zip(data["name"], data["value"], strict=True))
+    diags = data_of(result, "diagnostics")
+    equations = list(diags) if diags is not None else list(result.diagnostics.index)
+    form = result.form
+    out: dict[str, np.ndarray] = {}
+    for eq in equations:
+        total = np.zeros(beta.size)
+        for term in form.equation_terms(eq):
+            if term.name in values:
+                total += values[term.name] * term.column(beta, r_prime)
+        out[RESPONSE[eq]] = total
     return out
 
 
@@ -1398,7 +1446,7 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
                        robust_norm=robust_norm if method == "rlm" else None,
                        downweighted=down,
                        residuals=Deferred(lambda: _residual_frame(campaign, beta, r_prime,
-                                                                   resid_cols)),
+                                                                   resid_cols), resid_cols),
                        notes=tuple(notes), model_form=form, problems=problems_out,
                        runs_to_add={n: runs_to_add[n] for n in omitted if n in runs_to_add},
                        particulars=_particulars(campaign))

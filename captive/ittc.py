@@ -9,6 +9,7 @@ and :func:`captive.stability.stability_uncertainty`.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -16,6 +17,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ._lazy import data_of
+from ._table import Table, TableMap
 from .campaign import Campaign
 from .conditions import TestConditions, speed_dependence, test_conditions
 from .fit import FitResult
@@ -30,13 +33,13 @@ class ITTCPart:
 
     conditions: TestConditions
     budget: UncertaintyBudget
-    tables: Mapping[str, pd.DataFrame] = field(default_factory=dict)
+    tables: Mapping[str, pd.DataFrame] = field(default_factory=TableMap)
     notes: tuple[str, ...] = ()
     meta: Mapping[str, Any] = field(default_factory=dict)
 
 
 def ittc_tables(campaign: Campaign, result: FitResult,
-                coefficient_comparison: pd.DataFrame | None = None) -> ITTCPart:
+                coefficient_comparison: pd.DataFrame | Table | None = None) -> ITTCPart:
     """The test-condition and uncertainty tables of one campaign's fit.
 
     Tables: ``test_conditions`` (quantity, value, unit, source), ``condition_checks``,
@@ -50,25 +53,29 @@ def ittc_tables(campaign: Campaign, result: FitResult,
     from .compare import expanded_comparison
     from .stability import stability_uncertainty
 
+    from .compare import _expanded_comparison
+    from .stability import _stability_uncertainty
+
     conditions = test_conditions(campaign, warn=False)
     budget = uncertainty_budget(result, campaign)
-    tables: dict[str, pd.DataFrame] = {
-        "test_conditions": conditions.table,
-        "condition_checks": conditions.checks,
-        "run_conditions": conditions.runs.drop(columns=["speed_level"]).reset_index(
-            names="run"),
-    }
+    tables = TableMap({       # plain tables: each DataFrame made when read
+        "test_conditions": _conditions_table(conditions),
+        "condition_checks": _checks_table(conditions),
+        "run_conditions": _run_conditions_table(conditions, campaign),
+    })
     dependence = speed_dependence(campaign) if conditions.notes and any(
         "speed(s)" in n for n in conditions.notes) else None
     if dependence is not None and len(dependence):
         tables["speed_dependence"] = dependence
-    tables["expanded_uncertainty"] = _finite_dof(budget.coefficients.reset_index(names="name"))
-    tables["uncertainty_budget"] = _finite_dof(budget.budget)
-    tables["repeat_runs"] = budget.repeats.groups
-    tables["lack_of_fit"] = budget.repeats.pure_error.reset_index(names="equation")
+    tables["expanded_uncertainty"] = _expanded_table(budget)
+    tables["uncertainty_budget"] = _budget_table(budget)
+    tables["repeat_runs"] = _repeat_table(budget.repeats)
+    tables["lack_of_fit"] = _pure_error_table(budget.repeats)
     if coefficient_comparison is not None:
-        tables["comparison_expanded"] = expanded_comparison(coefficient_comparison, budget)
-    tables["stability_uncertainty"] = stability_uncertainty(budget)
+        comparison = (coefficient_comparison if isinstance(coefficient_comparison, Table)
+                      else Table.from_frame(coefficient_comparison))
+        tables["comparison_expanded"] = _expanded_comparison(comparison, budget)
+    tables["stability_uncertainty"] = _stability_uncertainty(budget)
     notes = tuple(f"test conditions: {m}" for m in conditions.failed) + conditions.notes \
         + budget.notes + budget.repeats.notes
     meta = {"facility": campaign.facility.name if campaign.facility else None,
@@ -92,3 +99,83 @@ def _finite_dof(table: Any) -> Any:
         values = pd.to_numeric(out[col], errors="coerce")
         out[col] = values.where(~np.isinf(values), np.nan)
     return out
+
+
+# --- the report tables, as plain tables (each DataFrame as made before, when read) -------------
+
+def _conditions_table(conditions: TestConditions) -> Table:
+    rows = data_of(conditions, "table")
+    if rows is None:
+        return Table.from_frame(conditions.table)
+    names = ("quantity", "value", "unit", "source")
+    return Table({n: [r[i] for r in rows] for i, n in enumerate(names)}, {"value": "O"},
+                 build=lambda: conditions.table)
+
+
+def _checks_table(conditions: TestConditions) -> Table:
+    rows = data_of(conditions, "checks")
+    if rows is None:
+        return Table.from_frame(conditions.checks)
+    return Table.from_rows(rows, ("check", "value", "limit", "source", "passed", "message"),
+                           kinds={"passed": "O"}, build=lambda: conditions.checks)
+
+
+def _run_conditions_table(conditions: TestConditions, campaign: Campaign) -> Table:
+    def build() -> pd.DataFrame:
+        return conditions.runs.drop(columns=["speed_level"]).reset_index(names="run")
+
+    per_run = data_of(conditions, "runs")
+    if per_run is None or len(per_run["U"]) != campaign.n_runs \
+            or (campaign.pmm is not None and campaign.pmm.n_runs):
+        return Table.from_frame(build())
+    columns = {"run": campaign.column("run")}
+    columns.update({k: v for k, v in per_run.items() if k != "speed_level"})
+    return Table(columns, {"run": "O"}, build=build)
+
+
+def _without_infinite_dof(rows: Any) -> list[dict[str, Any]]:
+    """:func:`_finite_dof` of row dicts."""
+    return [{k: (math.nan if k.startswith("dof") and isinstance(v, float) and math.isinf(v)
+                 else v) for k, v in row.items()} for row in rows]
+
+
+def _expanded_table(budget: UncertaintyBudget) -> Table:
+    def build() -> pd.DataFrame:
+        return _finite_dof(budget.coefficients.reset_index(names="name"))
+
+    rows = data_of(budget, "coefficients")
+    if rows is None or not rows:
+        return Table.from_frame(build())
+    rows = _without_infinite_dof(rows)
+    return Table.from_rows(rows, list(rows[0]), build=build)
+
+
+def _budget_table(budget: UncertaintyBudget) -> Table:
+    def build() -> pd.DataFrame:
+        return _finite_dof(budget.budget)
+
+    rows = data_of(budget, "budget")
+    if rows is None or not rows:
+        return Table.from_frame(build())
+    rows = _without_infinite_dof(rows)
+    return Table.from_rows(rows, list(rows[0]), build=build)
+
+
+def _repeat_table(repeats: Any) -> Table:
+    columns = data_of(repeats, "groups")
+    if columns is None:
+        return Table.from_frame(repeats.groups)
+    return Table(columns, build=lambda: repeats.groups)
+
+
+def _pure_error_table(repeats: Any) -> Table:
+    def build() -> pd.DataFrame:
+        return repeats.pure_error.reset_index(names="equation")
+
+    rows = data_of(repeats, "pure_error")
+    if rows is None or not rows:
+        return Table.from_frame(build())
+    names = list(next(iter(rows.values())))
+    columns: dict[str, Any] = {"equation": list(rows)}
+    columns.update({n: [row[n] for row in rows.values()] for n in names})
+    return Table(columns, build=build)

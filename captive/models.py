@@ -68,9 +68,10 @@ class Term:
         beta = np.asarray(beta, dtype=float)
         r_prime = np.asarray(r_prime, dtype=float)
         values = np.asarray(self.regressor(beta, r_prime), dtype=float)
-        shape = np.broadcast_shapes(beta.shape, r_prime.shape)
-        if values.shape != shape:                     # a constant term, or one variable only
-            values = np.broadcast_to(values, shape)
+        if not (values.shape == beta.shape == r_prime.shape):
+            shape = np.broadcast_shapes(beta.shape, r_prime.shape)
+            if values.shape != shape:                 # a constant term, or one variable only
+                values = np.broadcast_to(values, shape)
         return self.sign * values
 
 

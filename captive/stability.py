@@ -31,6 +31,7 @@ from typing import Any
 
 import pandas as pd
 
+from ._table import Table
 from .campaign import Campaign
 from .fit import FitResult
 from .formulas import REGISTRY, Estimate, estimate_all, paper_linear_derivatives
@@ -98,12 +99,25 @@ def course_stability(campaign: Campaign, fits: Mapping[str, FitResult] | None = 
         ``Yb, Yr, Nb, Nr`` (paper's convention), ``mass_prime, xg_prime, C, sign`` (+1, -1, 0 or
         NaN), ``l_b, l_r, stable, verdict``.
     """
+    return _course_stability(campaign, fits, estimates).frame()
+
+
+_STABILITY_COLUMNS = ("campaign", "source", "Yb", "Yr", "Nb", "Nr", "mass_prime", "xg_prime",
+                      "C", "sign", "l_b", "l_r", "stable", "verdict")
+
+
+def _course_stability(campaign: Campaign, fits: Mapping[str, FitResult] | None = None,
+                      estimates: Mapping[str, Estimate] | None = None) -> Table:
+    """:func:`course_stability` as a plain table (the DataFrame made when asked for)."""
+    from .fit import _coefficient_data
+
     m = campaign.mass_prime
     xg = campaign.condition.x_G / campaign.ship.L if campaign.condition.x_G is not None else None
     sources: list[tuple[str, dict[str, float]]] = []
     for model, result in (fits or {}).items():
-        sources.append((f"fit:{model}",
-                        paper_linear_derivatives(result.form, result.params.to_dict())))
+        data = _coefficient_data(result)
+        params = dict(zip(data["name"], data["value"], strict=True))
+        sources.append((f"fit:{model}", paper_linear_derivatives(result.form, params)))
     for name, est in (estimates if estimates is not None else estimate_all(campaign)).items():
         sources.append((f"formula:{name}",
                         paper_linear_derivatives(REGISTRY[name].model, est.values)))
@@ -118,9 +132,42 @@ def course_stability(campaign: Campaign, fits: Mapping[str, FitResult] | None = 
                      else (0.0 if c == 0 else math.nan),
                      "l_b": s["l_b"], "l_r": s["l_r"], "stable": s["stable"],
                      "verdict": s["verdict"]})
-    columns = ["campaign", "source", "Yb", "Yr", "Nb", "Nr", "mass_prime", "xg_prime", "C",
-               "sign", "l_b", "l_r", "stable", "verdict"]
-    return pd.DataFrame(rows, columns=columns)
+    return Table.from_rows(rows, _STABILITY_COLUMNS)
+
+
+def _stability_uncertainty(budget: Any) -> Table:
+    """:func:`stability_uncertainty` as a plain table (the DataFrame made when asked for)."""
+    from ._lazy import data_of
+
+    rows = data_of(budget, "coefficients")
+    if rows is None:
+        return Table.from_frame(stability_uncertainty(budget))
+    row = next((r for r in rows if r["name"] == "C"), None)
+    if row is None:
+        return Table.from_frame(stability_uncertainty(budget))
+    out = _stability_row(row)
+    return Table({k: [v] for k, v in out.items()}, build=lambda: stability_uncertainty(budget))
+
+
+def _stability_row(r: Any) -> dict[str, Any]:
+    from ._distributions import norm_cdf, t_cdf
+
+    c, uc, dof = float(r["value"]), float(r["u_c"]), float(r["dof_eff"])
+    if uc > 0 and math.isfinite(uc):
+        z = c / uc
+        p = float(norm_cdf(z) if math.isinf(dof) else t_cdf(z, dof))
+    else:
+        p = 1.0 if c > 0 else 0.0 if c < 0 else 0.5
+    if r["low"] > 0:
+        verdict = f"stable beyond the expanded uncertainty (P(stable) = {p:.3f})"
+    elif r["high"] < 0:
+        verdict = f"unstable beyond the expanded uncertainty (P(stable) = {p:.3f})"
+    else:
+        verdict = f"not decided: C = 0 lies within C -+ U (P(stable) = {p:.3f})"
+    return {"C": c, "u_A": float(r["u_A"]), "u_B": float(r["u_B"]), "u_c": uc,
+            "dof_eff": dof, "k": float(r["k"]), "U": float(r["U"]),
+            "low": float(r["low"]), "high": float(r["high"]), "p_stable": p,
+            "verdict": verdict}
 
 
 def stability_uncertainty(budget: Any) -> pd.DataFrame:
@@ -141,27 +188,9 @@ def stability_uncertainty(budget: Any) -> pd.DataFrame:
         probability, given the measurement, that the true criterion is positive) and
         ``verdict``. Empty when the budget has no C (a fit without Y'_r, N'_r, or no mass).
     """
-    from scipy import stats
-
     columns = ["C", "u_A", "u_B", "u_c", "dof_eff", "k", "U", "low", "high", "p_stable",
                "verdict"]
     coefs = budget.coefficients
     if "C" not in coefs.index:
         return pd.DataFrame(columns=columns)
-    r = coefs.loc["C"]
-    c, uc, dof = float(r["value"]), float(r["u_c"]), float(r["dof_eff"])
-    if uc > 0 and math.isfinite(uc):
-        z = c / uc
-        p = float(stats.norm.cdf(z) if math.isinf(dof) else stats.t.cdf(z, dof))
-    else:
-        p = 1.0 if c > 0 else 0.0 if c < 0 else 0.5
-    if r["low"] > 0:
-        verdict = f"stable beyond the expanded uncertainty (P(stable) = {p:.3f})"
-    elif r["high"] < 0:
-        verdict = f"unstable beyond the expanded uncertainty (P(stable) = {p:.3f})"
-    else:
-        verdict = f"not decided: C = 0 lies within C -+ U (P(stable) = {p:.3f})"
-    return pd.DataFrame([{"C": c, "u_A": float(r["u_A"]), "u_B": float(r["u_B"]), "u_c": uc,
-                          "dof_eff": dof, "k": float(r["k"]), "U": float(r["U"]),
-                          "low": float(r["low"]), "high": float(r["high"]), "p_stable": p,
-                          "verdict": verdict}], columns=columns)
+    return pd.DataFrame([_stability_row(coefs.loc["C"])], columns=columns)

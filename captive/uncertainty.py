@@ -76,8 +76,10 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy import special, stats
+from scipy import special
 
+from ._distributions import f_sf
+from ._lazy import Deferred, data_of, defer_fields
 from ._lsq import EquationProblem
 from ._plain import records, to_plain
 from .campaign import BETA_DEG_TOLERANCE, R_PRIME_TOLERANCE, Campaign, nominal_levels
@@ -370,22 +372,40 @@ def _perturbed(campaign: Campaign, base: pd.DataFrame, sources: Mapping[str, Sou
 
 
 def _estimated(result: FitResult) -> list[str]:
-    fixed = result.coefficients["fixed"].astype(bool)
-    return [str(n) for n in result.coefficients.index[~fixed.to_numpy()]]
+    from .fit import _coefficient_data
+
+    data = _coefficient_data(result)
+    return [str(n) for n, fixed in zip(data["name"], data["fixed"], strict=True)
+            if not bool(fixed)]
+
+
+def _params(result: FitResult) -> dict[str, float]:
+    """``result.params.to_dict()``, from the fit's plain columns."""
+    from .fit import _coefficient_data
+
+    data = _coefficient_data(result)
+    return {str(n): float(v) for n, v in zip(data["name"], data["value"], strict=True)}
 
 
 class _Chain:
     """Refits a campaign the way ``result`` was fitted; returns the estimates and C."""
 
     def __init__(self, result: FitResult, campaign: Campaign):
-        if result.residuals is None or not result.problems:
+        if result.__dict__.get("residuals") is None or not result.problems:
             raise UncertaintyError(f"{result.campaign}: the budget needs a result fitted to "
                                    f"runs ({result.method} was not)")
         self.result, self.campaign = result, campaign
         self.names = _estimated(result)
-        self.base = _delivered(campaign)
+        self._base: pd.DataFrame | None = None
         self.sources = {s.name: s for s in (campaign.uncertainty.sources
                                             if campaign.uncertainty else ())}
+
+    @property
+    def base(self) -> pd.DataFrame:
+        """The delivered runs (made when a source perturbs them)."""
+        if self._base is None:
+            self._base = _delivered(self.campaign)
+        return self._base
 
     def quantities(self, c: Campaign, params: Mapping[str, float]) -> np.ndarray:
         return np.array([float(params[n]) for n in self.names] + [_criterion(
@@ -490,15 +510,15 @@ class RepeatAnalysis:
 
 def setting_ids(campaign: Campaign) -> np.ndarray:
     """An integer per run, equal for runs at the same setting (test, U, beta, r')."""
-    runs = campaign.runs
-    parts = [pd.factorize(runs["test"].to_numpy())[0],
-             pd.factorize(np.round(speed_levels(runs["U"].to_numpy(dtype=float),
+    column = campaign.column
+    parts = [pd.factorize(column("test"))[0],
+             pd.factorize(np.round(speed_levels(np.asarray(column("U"), dtype=float),
                                                 SPEED_TOLERANCE), 9))[0],
-             pd.factorize(np.round(nominal_levels(runs["beta_deg"].to_numpy(dtype=float),
+             pd.factorize(np.round(nominal_levels(np.asarray(column("beta_deg"), dtype=float),
                                                   BETA_DEG_TOLERANCE), 9))[0],
-             pd.factorize(np.round(nominal_levels(runs["r_prime"].to_numpy(dtype=float),
+             pd.factorize(np.round(nominal_levels(np.asarray(column("r_prime"), dtype=float),
                                                   R_PRIME_TOLERANCE), 9))[0]]
-    combined = np.zeros(len(runs), dtype=np.int64)
+    combined = np.zeros(campaign.n_runs, dtype=np.int64)
     for codes in parts:
         combined = combined * (int(codes.max()) + 1) + codes
     return pd.factorize(combined)[0]
@@ -517,39 +537,45 @@ def repeat_runs(result: FitResult, campaign: Campaign, *, alpha: float = 0.05) -
     the lack of fit ``SS_lof = SS_res - SS_pe`` with ``m - p``; ``F = (SS_lof / (m - p)) /
     (SS_pe / (n - m))`` against F(m - p, n - m) (Draper & Smith 1998, section 2.1).
     """
-    if result.residuals is None:
+    from .fit import _diagnostic_data, _residual_data
+
+    residuals = _residual_data(result)
+    if residuals is None:
         raise UncertaintyError(f"{result.campaign}: repeat runs need a result fitted to runs")
-    residuals = result.residuals
+    diagnostics = _diagnostic_data(result)
     ids = setting_ids(campaign)
-    runs = campaign.runs
     counts = np.bincount(ids)
     rep = counts[ids] > 1
-    eqs = list(result.diagnostics.index)
+    eqs = list(diagnostics)
     group_cols = ["setting", "test", "U", "beta_deg", "r_prime", "n", "runs"] + [
         f"{eq}_{s}" for eq in eqs for s in ("mean", "sd")]
+    n_groups = 0
     if rep.any():
         gid, first = np.unique(ids[rep], return_index=True)
+        n_groups = int(gid.size)
         codes = np.searchsorted(gid, ids[rep])
         n_g = counts[gid]
-        run_ids = runs.index[rep].astype(str).to_numpy()
+        run_ids = np.asarray(campaign.column("run"))[rep].astype(str)
         cols: dict[str, Any] = {
-            "setting": gid, "test": runs["test"].to_numpy()[rep][first],
-            **{c: np.bincount(codes, runs[c].to_numpy(dtype=float)[rep]) / n_g
+            "setting": gid, "test": np.asarray(campaign.column("test"))[rep][first],
+            **{c: np.bincount(codes, np.asarray(campaign.column(c), dtype=float)[rep]) / n_g
                for c in ("U", "beta_deg", "r_prime")},
             "n": n_g, "runs": [";".join(run_ids[codes == k]) for k in range(gid.size)]}
         for eq in eqs:
-            y = runs[_PRIME[eq]].to_numpy(dtype=float)[rep]
+            y = np.asarray(campaign.column(_PRIME[eq]), dtype=float)[rep]
             mean = np.bincount(codes, y) / n_g
             cols[f"{eq}_mean"] = mean
             cols[f"{eq}_sd"] = np.sqrt(np.bincount(codes, (y - mean[codes]) ** 2) / (n_g - 1))
-        groups = pd.DataFrame(cols, columns=group_cols)
+        groups = Deferred(lambda: pd.DataFrame(cols, columns=group_cols)[group_cols],
+                          {c: cols[c] for c in group_cols})
     else:
-        groups = pd.DataFrame(columns=group_cols)
+        groups = Deferred(lambda: pd.DataFrame(columns=group_cols),
+                          {c: [] for c in group_cols})
     pe_rows = {}
     notes: list[str] = []
     for eq in eqs:
-        resid = residuals[f"{eq}_resid"].to_numpy(dtype=float)
-        w = residuals[f"{eq}_weight"].to_numpy(dtype=float)
+        resid = np.asarray(residuals[f"{eq}_resid"], dtype=float)
+        w = np.asarray(residuals[f"{eq}_weight"], dtype=float)
         used = w > 0
         gi = pd.factorize(ids[used])[0]
         e, wu = resid[used], w[used]
@@ -557,7 +583,7 @@ def repeat_runs(result: FitResult, campaign: Campaign, *, alpha: float = 0.05) -
         sw = np.bincount(gi, weights=wu)
         mean = np.bincount(gi, weights=wu * e) / sw
         ss_pe = float(np.sum(wu * (e - mean[gi]) ** 2))
-        n, m, p = int(used.sum()), int(sw.size), int(result.diagnostics.at[eq, "p"])
+        n, m, p = int(used.sum()), int(sw.size), int(diagnostics[eq]["p"])
         dof_pe, dof_lof = n - m, m - p
         row = {"n": n, "settings": m, "p": p, "ss_res": ss_res, "ss_pe": ss_pe,
                "dof_pe": dof_pe, "ss_lof": ss_res - ss_pe, "dof_lof": dof_lof,
@@ -568,7 +594,7 @@ def repeat_runs(result: FitResult, campaign: Campaign, *, alpha: float = 0.05) -
             row.update(s_pe=s_pe, precision_limit=coverage_factor(dof_pe) * s_pe)
             if dof_lof > 0 and ss_pe > 0:
                 F = (max(ss_res - ss_pe, 0.0) / dof_lof) / (ss_pe / dof_pe)
-                pv = float(stats.f.sf(F, dof_lof, dof_pe))
+                pv = float(f_sf(F, dof_lof, dof_pe))
                 row.update(F=F, p_value=pv,
                            verdict=("lack of fit: the model form misses a systematic part "
                                     f"(p = {pv:.3g} < {alpha:g})") if pv < alpha else
@@ -577,17 +603,20 @@ def repeat_runs(result: FitResult, campaign: Campaign, *, alpha: float = 0.05) -
                 row["verdict"] = ("no lack-of-fit test: as many parameters as settings"
                                   if dof_lof <= 0 else "no lack-of-fit test: no scatter")
         pe_rows[eq] = row
-    pure = pd.DataFrame.from_dict(pe_rows, orient="index")
+    pure = Deferred(lambda: pd.DataFrame.from_dict(pe_rows, orient="index"), pe_rows)
     has = bool(rep.any())
     if not has:
         notes.append("no repeat runs: the precision rests on the regression residuals alone "
                      "(no pure-error estimate, no lack-of-fit test)")
     else:
-        notes.append(f"{int(rep.sum())} runs at {len(groups)} repeated settings: the precision "
+        notes.append(f"{int(rep.sum())} runs at {n_groups} repeated settings: the precision "
                      "limit of a run is k s_pe; the regression standard errors stay the "
                      "precision part of the derivatives")
-    return RepeatAnalysis(groups=groups[group_cols], pure_error=pure, has_repeats=has,
-                          notes=tuple(notes))
+    return RepeatAnalysis(groups=groups, pure_error=pure, has_repeats=has, notes=tuple(notes))
+
+
+# the tables are made when first read: a report needs only their plain data
+defer_fields(RepeatAnalysis, ("groups", "pure_error"))
 
 
 # --- Monte-Carlo ---------------------------------------------------------------------------
@@ -740,8 +769,11 @@ class UncertaintyBudget:
 
 
 def _dof_of(result: FitResult, name: str) -> float:
-    eq = str(result.coefficients.at[name, "equation"])
-    dof = float(result.diagnostics.at[eq, "df_resid"])
+    from .fit import _coefficient_data, _diagnostic_data
+
+    data = _coefficient_data(result)
+    eq = str(data["equation"][data["name"].index(name)])
+    dof = float(_diagnostic_data(result)[eq]["df_resid"])
     return dof if dof > 0 else math.nan
 
 
@@ -777,20 +809,26 @@ def uncertainty_budget(result: FitResult, campaign: Campaign, *, method: str = "
                                "'monte-carlo'")
     if not 0 < coverage < 1:
         raise UncertaintyError(f"coverage must be between 0 and 1, not {coverage!r}")
+    from .fit import _coefficient_data, _covariance_data
+
     chain = _Chain(result, campaign)
     names = chain.names
     quantities = names + ["C"]
-    q0 = chain.quantities(campaign, result.params.to_dict())
+    params = _params(result)
+    q0 = chain.quantities(campaign, params)
     p = len(names)
     notes: list[str] = []
+    covs = _covariance_data(result)
+    data = _coefficient_data(result)
+    equation_of = dict(zip(data["name"], data["equation"], strict=True))
 
     # precision part: the fit's covariance, equation blocks
     cov_a = np.zeros((p, p))
-    for cov in result.covariance.values():
-        idx = [names.index(n) for n in cov.index if n in names]
-        sub = cov.loc[[names[i] for i in idx], [names[i] for i in idx]].to_numpy()
-        cov_a[np.ix_(idx, idx)] = sub
-    grad_c = _criterion_gradient(chain, campaign, result, np.sqrt(np.diag(cov_a)))
+    for cov_names, cov in covs.values():
+        sel = [k for k, n in enumerate(cov_names) if n in names]
+        idx = [names.index(cov_names[k]) for k in sel]
+        cov_a[np.ix_(idx, idx)] = cov[np.ix_(sel, sel)]
+    grad_c = _criterion_gradient(chain, campaign, result, np.sqrt(np.diag(cov_a)), params)
     u_a = np.append(np.sqrt(np.diag(cov_a)),
                     math.sqrt(max(float(grad_c @ cov_a @ grad_c), 0.0))
                     if np.isfinite(grad_c).all() else math.nan)
@@ -850,7 +888,7 @@ def uncertainty_budget(result: FitResult, campaign: Campaign, *, method: str = "
         k = math.nan if math.isnan(dof_eff) else coverage_factor(dof_eff, coverage)
         value = float(q0[j])
         U = k * uc
-        rows.append({"name": name, "equation": (str(result.coefficients.at[name, "equation"])
+        rows.append({"name": name, "equation": (str(equation_of[name])
                                                 if name != "C" else "Y,N"),
                      "value": value, "u_A": ua, "dof_A": float(dof_a[j]), "u_B": ub, "u_c": uc,
                      "dof_eff": dof_eff, "k": k, "U": U, "low": value - U, "high": value + U,
@@ -866,29 +904,46 @@ def uncertainty_budget(result: FitResult, campaign: Campaign, *, method: str = "
                 "sensitivity": float(sensitivity_per_unit[src][j]) if s else math.nan,
                 "contribution": u_i, "dof": nu_i,
                 "share": u_i**2 / total if total > 0 and math.isfinite(total) else math.nan})
-    coefficients = pd.DataFrame(rows).set_index("name").rename_axis(None)
-    if not math.isfinite(coefficients.at["C", "value"]):
-        coefficients = coefficients.drop(index="C")
+    with_c = math.isfinite(rows[-1]["value"])          # the last row is C's
+    if not with_c:
         notes.append("course-stability criterion C not in the budget (needs Yb, Yr, Nb, Nr, "
                      "the mass and x_G)")
-    budget = pd.DataFrame(budget_rows)
-    budget = budget[budget["name"].isin(coefficients.index)].reset_index(drop=True)
+    kept = [r for r in rows if with_c or r["name"] != "C"]
+    kept_names = {r["name"] for r in kept}
+    kept_budget = [r for r in budget_rows if r["name"] in kept_names]
+
+    def coefficients() -> pd.DataFrame:
+        table = pd.DataFrame(rows).set_index("name").rename_axis(None)
+        return table if with_c else table.drop(index="C")
+
+    def budget() -> pd.DataFrame:
+        table = pd.DataFrame(budget_rows)
+        return table[table["name"].isin(kept_names)].reset_index(drop=True)
+
     cov_total = cov_a + cov_b
-    cov_all = pd.DataFrame(cov_total, index=names, columns=names)
     position = {n: i for i, n in enumerate(names)}
-    covariance = {}
-    for eq, c in result.covariance.items():
-        idx = [position[n] for n in c.index]
-        covariance[eq] = pd.DataFrame(cov_total[np.ix_(idx, idx)], index=c.index,
-                                      columns=c.index)
+
+    def covariance() -> dict[str, pd.DataFrame]:
+        out = {}
+        for eq, c in result.covariance.items():
+            idx = [position[n] for n in c.index]
+            out[eq] = pd.DataFrame(cov_total[np.ix_(idx, idx)], index=c.index, columns=c.index)
+        return out
+
     repeats = repeat_runs(result, campaign)
     return UncertaintyBudget(
         campaign=result.campaign, model=result.model, method=method,
-        sources=tuple(chain.sources.values()), coefficients=coefficients, budget=budget,
-        covariance=covariance, covariance_all=cov_all,
-        covariance_A=pd.DataFrame(cov_a, index=names, columns=names),
-        covariance_B=pd.DataFrame(cov_b, index=names, columns=names), repeats=repeats,
-        monte_carlo=mc, coverage=coverage, notes=tuple(notes))
+        sources=tuple(chain.sources.values()), coefficients=Deferred(coefficients, kept),
+        budget=Deferred(budget, kept_budget), covariance=Deferred(covariance),
+        covariance_all=Deferred(lambda: pd.DataFrame(cov_total, index=names, columns=names)),
+        covariance_A=Deferred(lambda: pd.DataFrame(cov_a, index=names, columns=names)),
+        covariance_B=Deferred(lambda: pd.DataFrame(cov_b, index=names, columns=names)),
+        repeats=repeats, monte_carlo=mc, coverage=coverage, notes=tuple(notes))
+
+
+# The tables are made when first read: a report needs only their plain data.
+defer_fields(UncertaintyBudget, ("coefficients", "budget", "covariance", "covariance_all",
+                                 "covariance_A", "covariance_B"))
 
 
 def _bias_dof(chain: _Chain, contrib: Mapping[str, np.ndarray], j: int) -> float:
@@ -897,9 +952,10 @@ def _bias_dof(chain: _Chain, contrib: Mapping[str, np.ndarray], j: int) -> float
 
 
 def _criterion_gradient(chain: _Chain, campaign: Campaign, result: FitResult,
-                        steps: np.ndarray) -> np.ndarray:
+                        steps: np.ndarray, params: Mapping[str, float] | None = None
+                        ) -> np.ndarray:
     """dC / d theta at the fitted values (C is bilinear in the derivatives: exact)."""
-    params = result.params.to_dict()
+    params = dict(params) if params is not None else _params(result)
     grad = np.zeros(len(chain.names))
     for j, name in enumerate(chain.names):
         h = float(steps[j]) if steps[j] > 0 else 1e-6
@@ -912,17 +968,20 @@ def _criterion_gradient(chain: _Chain, campaign: Campaign, result: FitResult,
 
 def _dof_c(result: FitResult, grad: np.ndarray, cov_a: np.ndarray) -> float:
     """Welch-Satterthwaite over the equations' precision parts of C."""
+    from .fit import _covariance_data, _diagnostic_data
+
     if not np.isfinite(grad).all():
         return math.nan
     names = _estimated(result)
+    diagnostics = _diagnostic_data(result)
     parts, dofs = [], []
-    for eq, cov in result.covariance.items():
-        idx = [names.index(n) for n in cov.index if n in names]
+    for eq, (cov_names, _) in _covariance_data(result).items():
+        idx = [names.index(n) for n in cov_names if n in names]
         g = grad[idx]
         var = float(g @ cov_a[np.ix_(idx, idx)] @ g)
         if var > 0:
             parts.append(math.sqrt(var))
-            dofs.append(float(result.diagnostics.at[eq, "df_resid"]))
+            dofs.append(float(diagnostics[eq]["df_resid"]))
     return welch_satterthwaite(parts, dofs) if parts else math.inf
 
 
@@ -936,12 +995,11 @@ def _per_run_covariance(result: FitResult, campaign: Campaign, source: Source,
         return out
     problem = result.problems[eq]
     A = _response_map(problem)
-    runs = campaign.runs
-    U = runs["U"].to_numpy(dtype=float)
+    U = np.asarray(campaign.column("U"), dtype=float)
     scale_fn: Callable[..., np.ndarray] = moment_scale if eq == "N" else force_scale
     q = scale_fn("L*d", campaign.rho, campaign.ship.L, campaign.condition.d_m, U)
-    reading = np.abs(runs[eq].to_numpy(dtype=float))
-    u_run = (source.u * reading if source.relative else np.full(len(runs), source.u)) / q
+    reading = np.abs(np.asarray(campaign.column(eq), dtype=float))
+    u_run = (source.u * reading if source.relative else np.full(U.size, source.u)) / q
     cov = (A * u_run**2) @ A.T
     idx = [names.index(n) for n in problem.names]
     out[np.ix_(idx, idx)] = cov

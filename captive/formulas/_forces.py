@@ -8,6 +8,7 @@ included, and no polynomial is written twice.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -77,13 +78,11 @@ def paper_linear_derivatives(model: str | ModelForm,
     """
     form = get_model(model)
     out: dict[str, float] = {}
-    for eq, beta_order, r_order, name in (("Y", 1, 0, "Yb"), ("Y", 0, 1, "Yr"),
-                                          ("N", 1, 0, "Nb"), ("N", 0, 1, "Nr")):
+    for name, beta_order, candidates in _linear_terms(form):
         value = float("nan")
-        for term in form.equation_terms(eq):
-            if (term.beta_order, term.r_order) == (beta_order, r_order) \
-                    and term.name in coefficients:
-                value = float(coefficients[term.name]) * term.sign
+        for term_name, sign in candidates:
+            if term_name in coefficients:
+                value = float(coefficients[term_name]) * sign
                 if form.basis == "v":
                     value = float(v_derivative_to_beta(value, beta_order))
                 break
@@ -91,3 +90,16 @@ def paper_linear_derivatives(model: str | ModelForm,
             value = -value            # the paper writes N' = ... - N'_r r'
         out[name] = value
     return out
+
+
+@lru_cache(maxsize=256)
+def _linear_terms(form: ModelForm) -> tuple[tuple[str, int, tuple[tuple[str, float], ...]], ...]:
+    """Per linear derivative: its name, power of beta, and the form's terms of those powers
+    (name and printed sign, in the form's order)."""
+    out = []
+    for eq, beta_order, r_order, name in (("Y", 1, 0, "Yb"), ("Y", 0, 1, "Yr"),
+                                          ("N", 1, 0, "Nb"), ("N", 0, 1, "Nr")):
+        out.append((name, beta_order, tuple(
+            (term.name, term.sign) for term in form.equation_terms(eq)
+            if (term.beta_order, term.r_order) == (beta_order, r_order))))
+    return tuple(out)

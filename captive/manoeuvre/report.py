@@ -25,6 +25,8 @@ def imo_table(campaign: Campaign, notes: list[str]) -> dict[str, pd.DataFrame]:
     A campaign with a ``[rudder]`` or ``[propeller]`` table that still cannot be simulated gets
     a note saying why.
     """
+    if campaign.rudder is None and campaign.propeller is None:
+        return {}                  # (validated at load: a campaign.toml without either table)
     tables = campaign_tables(campaign)
     if "rudder" not in tables and "propeller" not in tables:
         return {}

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from .._table import Table, plain_tables
 from ..atomic import atomic_write_bytes
 from ..errors import CaptiveError
 from . import Report, to_plain
@@ -89,15 +90,16 @@ Plain = Mapping[str, list[list[Any]]]
 
 
 def plain_columns(report: Report) -> dict[str, list[list[Any]]]:
-    """Every table's columns as lists of plain values (shared by the JSON and CSV writers)."""
-    return {name: [_column_values(t[c]) for c in t.columns] for name, t in report.tables.items()}
+    """Every table's columns as lists of plain values (shared by the JSON and CSV writers);
+    made from the plain tables (:mod:`captive._table`), without DataFrames, where it can."""
+    return {name: t.plain() for name, t in plain_tables(report.tables).items()}
 
 
-def _records(table: pd.DataFrame, columns: list[list[Any]] | None = None
-             ) -> list[dict[str, Any]]:
-    names = [str(c) for c in table.columns]
+def _records(table: Any, columns: list[list[Any]] | None = None) -> list[dict[str, Any]]:
+    names = table.names if isinstance(table, Table) else [str(c) for c in table.columns]
     if columns is None:
-        columns = [_column_values(table[c]) for c in table.columns]
+        columns = (table.plain() if isinstance(table, Table)
+                   else [_column_values(table[c]) for c in table.columns])
     return [dict(zip(names, row, strict=True)) for row in zip(*columns, strict=True)]
 
 
@@ -106,9 +108,9 @@ def _records(table: pd.DataFrame, columns: list[list[Any]] | None = None
 def _undefined(report: Report) -> dict[str, str]:
     """The table columns whose numbers are null in some rows, and why (strict JSON has no NaN)."""
     notes = {}
-    for name, table in report.tables.items():
-        for column, series in table.items():
-            if series.dtype.kind == "f" and not np.isfinite(series.to_numpy()).all():
+    for name, table in plain_tables(report.tables).items():
+        for column in table.float_columns():
+            if table.not_finite(column).any():
                 notes[f"tables.{name}.{column}"] = (
                     "null where the row has no such number (a formula set without that "
                     "coefficient, a statistic undefined for the fit)")
@@ -121,7 +123,7 @@ def render_json(report: Report, plain: Plain | None = None) -> bytes:
                "schema_version": report.meta.get("schema_version"),
                "kind": report.kind, "title": report.title, "meta": to_plain(report.meta),
                "tables": {name: _records(t, plain[name] if plain else None)
-                          for name, t in report.tables.items()},
+                          for name, t in plain_tables(report.tables).items()},
                "notes": list(report.notes)}
     undefined = _undefined(report)
     if undefined:
@@ -158,12 +160,12 @@ def render_csv(report: Report, plain: Plain | None = None) -> bytes:
     writer.writerow(["section", "item", "field", "value"])
     for key, value in _flatten(report.meta):
         writer.writerow(["meta", neutralise(key), "value", _csv_value(value)])
-    for name, table in report.tables.items():
-        if not len(table.columns):
+    for name, table in plain_tables(report.tables).items():
+        fields = table.names
+        if not fields:
             continue
-        fields = [str(c) for c in table.columns]
         safe_fields = [neutralise(f) for f in fields]
-        columns = plain[name] if plain else [_column_values(table[c]) for c in table.columns]
+        columns = plain[name] if plain else table.plain()
         at = fields.index("name") if "name" in fields else 0
         prefix = columns[fields.index("set")] if "set" in fields and "name" in fields else None
         for i, row in enumerate(zip(*columns, strict=True)):

@@ -193,9 +193,8 @@ class RudderResult:
 
 def has_rudder_runs(campaign: Campaign) -> bool:
     """True when the runs carry a rudder angle and a measured rudder force."""
-    runs = campaign.runs
-    return "delta" in runs.columns and any(
-        c in runs.columns and np.isfinite(runs[c].to_numpy(dtype=float)).any()
+    return campaign.has_column("delta") and any(
+        campaign.has_column(c) and np.isfinite(np.asarray(campaign.column(c), dtype=float)).any()
         for c in ("F_N", "Y_R"))
 
 
