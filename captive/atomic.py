@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import os
 import secrets
+from collections.abc import Mapping
 from pathlib import Path
 
-__all__ = ["atomic_write_bytes", "atomic_write_text"]
+__all__ = ["atomic_write_bytes", "atomic_write_many", "atomic_write_text"]
 
 _FLAGS = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0) \
     | getattr(os, "O_CLOEXEC", 0)
@@ -70,3 +71,41 @@ def atomic_write_text(path: str | Path, text: str, encoding: str = "utf-8", *,
     """
     return atomic_write_bytes(path, text.encode(encoding, errors="backslashreplace"),
                               fsync=fsync, tmp_dir=tmp_dir)
+
+
+def atomic_write_many(files: Mapping[str | Path, bytes], *, fsync: bool = False,
+                      tmp_dir: str | Path | None = None) -> list[Path]:
+    """Write several files atomically, each as :func:`atomic_write_bytes` would, in order.
+
+    Each file is written whole to a temporary and renamed into place (a reader, or a process
+    killed at any point, sees the old or the new file, never a part of one); the folders are
+    made once for all of them, and with ``fsync`` the data of all are flushed to disk before
+    the first rename (one wait for the disk, not one a file).
+    """
+    paths = [Path(p) for p in files]
+    made: set[Path] = set()
+    for folder in [p.parent for p in paths] + ([Path(tmp_dir)] if tmp_dir is not None else []):
+        if folder not in made:
+            folder.mkdir(parents=True, exist_ok=True)
+            made.add(folder)
+    staged: list[tuple[Path, Path]] = []
+    try:
+        for path, data in zip(paths, files.values(), strict=True):
+            fd, tmp = _create_temporary(path.parent if tmp_dir is None else Path(tmp_dir),
+                                        path.name)
+            staged.append((tmp, path))
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(data)
+                if fsync:
+                    fh.flush()
+                    os.fsync(fh.fileno())
+        for tmp, path in staged:
+            os.replace(tmp, path)
+    except BaseException:
+        for tmp, _ in staged:
+            try:
+                os.unlink(tmp)
+            except FileNotFoundError:
+                pass
+        raise
+    return paths

@@ -37,11 +37,11 @@ import pandas as pd
 from . import __version__
 from ._plain import display_text, to_plain
 from .analysis import analyse
-from .atomic import atomic_write_bytes
+from .atomic import atomic_write_bytes, atomic_write_many
 from .campaign import load_campaign
 from .errors import BatchError, CaptiveError, OutputLockedError
 from .report import batch_report, campaign_report, coefficient_table
-from .report.writers import FORMATS, render_table_csv, write_report
+from .report.writers import FORMATS, render_files, render_table_csv, write_report
 
 __all__ = ["CampaignOutcome", "RefitSummary", "discover", "discover_all", "input_hash", "refit",
            "TMP_DIR", "STATE_FILE", "LOCK_FILE"]
@@ -70,6 +70,7 @@ class CampaignJob:
     tmp_dir: str
     options: Mapping[str, Any] = field(default_factory=dict)
     index: int = 0
+    report: Mapping[str, Any] = field(default_factory=dict)   # campaign_report's runs, residuals
 
 
 @dataclass(frozen=True)
@@ -322,8 +323,11 @@ def _read_state(path: Path) -> dict[str, Any]:
 
 def _write_state(path: Path, state: Mapping[str, Any], tmp_dir: str) -> None:
     """The campaign's state file: strict JSON, an undefined number as null."""
-    text = json.dumps(to_plain(state), allow_nan=False)
-    atomic_write_bytes(path, text.encode(), fsync=False, tmp_dir=tmp_dir)
+    atomic_write_bytes(path, _state_bytes(state), fsync=False, tmp_dir=tmp_dir)
+
+
+def _state_bytes(state: Mapping[str, Any]) -> bytes:
+    return json.dumps(to_plain(state), allow_nan=False).encode()
 
 
 def run_campaign(job: CampaignJob) -> CampaignOutcome:
@@ -339,6 +343,8 @@ def run_campaign(job: CampaignJob) -> CampaignOutcome:
     stem = Path(job.out_dir).name
     state_path = out / STATE_FILE
     options = {"model": job.model, "formats": list(job.formats), "fit": dict(job.options)}
+    if job.report:                            # (not the default: hashed only when given)
+        options["report"] = dict(job.report)
     try:
         digest = input_hash(src, options)
     except OSError as exc:
@@ -361,20 +367,26 @@ def run_campaign(job: CampaignJob) -> CampaignOutcome:
             if "html" in job.formats:
                 figures = _figures(analysis)
             rows = coefficient_table(analysis)
-            report = campaign_report(analysis, figures=figures, coefficients=rows)
-            files = write_report(report, out, stem, job.formats, tmp_dir=job.tmp_dir)
+            report = campaign_report(analysis, figures=figures, coefficients=rows,
+                                     **job.report)
+            rendered = render_files(report, out, stem, job.formats)
+            records = {"path": [job.relative] * len(rows), **rows.lists()}
+            notes = tuple(_one_line(str(w.message)) for w in caught)
+            written = [str(p) for p in rendered]
+            state = {"status": "ok", "hash": digest, "name": campaign.name,
+                     "warnings": list(notes), "rows": records,
+                     "files": [Path(f).name for f in written]}
+            # the reports, then the state that says they are whole: each file renamed into
+            # place complete (a killed refit leaves old or new files, never parts), the
+            # folders made once a campaign
+            atomic_write_many({**rendered, state_path: _state_bytes(state)},
+                              tmp_dir=job.tmp_dir)
         except CaptiveError as exc:
             return _failed(job, out, str(exc), caught, start)
         except Exception as exc:  # noqa: BLE001 - one campaign's bug must not stop the batch
             where = traceback.extract_tb(exc.__traceback__)[-1]
             return _failed(job, out, f"{src}: internal error {type(exc).__name__}: {exc} "
                            f"(at {Path(where.filename).name}:{where.lineno})", (), start)
-    records = {"path": [job.relative] * len(rows), **rows.lists()}
-    notes = tuple(_one_line(str(w.message)) for w in caught)
-    written = [str(p) for p in files]
-    state = {"status": "ok", "hash": digest, "name": campaign.name, "warnings": list(notes),
-             "rows": records, "files": [Path(f).name for f in written]}
-    _write_state(state_path, state, job.tmp_dir)
     for name in previous.get("files", []) + previous.get("stale", []):
         old = out / str(name)
         if str(old) not in written and Path(name).name == name:
@@ -482,7 +494,8 @@ def refit(root: str | Path, out: str | Path, *, model: str = "inoue1981",
           formats: Sequence[str] = ("json", "csv"), force: bool = False, jobs: int = 1,
           executor: Executor | None = None,
           progress: Callable[[CampaignOutcome, int, int], None] | None = None,
-          fit_options: Mapping[str, Any] | None = None) -> RefitSummary:
+          fit_options: Mapping[str, Any] | None = None, runs: str = "auto",
+          residuals: bool = False) -> RefitSummary:
     """Refit every campaign under ``root``, writing reports and batch tables under ``out``.
 
     Parameters
@@ -512,6 +525,11 @@ def refit(root: str | Path, out: str | Path, *, model: str = "inoue1981",
     fit_options : mapping, optional
         Further options of :func:`captive.fit` (``method``, ``fixed``, ...), the same for every
         campaign; hashed whole with the model for the skip decision.
+    runs : {"auto", "all", "summary"}
+        Whether the campaign reports list each run, summarise the runs, or list them up to
+        :data:`captive.report.sizing.LISTED_RUNS` runs (``"auto"``).
+    residuals : bool
+        Add every run's residuals to the campaign reports.
 
     Raises
     ------
@@ -536,6 +554,12 @@ def refit(root: str | Path, out: str | Path, *, model: str = "inoue1981",
     from .models import get_model
 
     form = get_model(model)                                 # unknown model: usage error
+    from .report.sizing import RUNS_CHOICES
+
+    if runs not in RUNS_CHOICES:
+        raise CaptiveError(f"runs must be one of {', '.join(RUNS_CHOICES)}, not {runs!r}")
+    report_options = {k: v for k, v in (("runs", runs), ("residuals", bool(residuals)))
+                      if v != {"runs": "auto", "residuals": False}[k]}
     options = dict(fit_options or {})
     for name in dict(options.get("fixed") or {}):
         form.term(name)                                     # unknown term: usage error
@@ -559,7 +583,7 @@ def refit(root: str | Path, out: str | Path, *, model: str = "inoue1981",
             jobs_list.append(CampaignJob(path=str(p), relative=relative,
                                          out_dir=str(out / CAMPAIGNS_DIR / target), model=model,
                                          formats=formats, force=force, tmp_dir=str(tmp),
-                                         options=options, index=i))
+                                         options=options, index=i, report=report_options))
         outcomes = [CampaignOutcome(_relative(p, root), "ignored", error=_one_line(why))
                     for p, why in found.ignored]
         done: list[CampaignOutcome] = []

@@ -120,6 +120,12 @@ def _parser() -> argparse.ArgumentParser:
                         "(default csv,json,md,html)")
     b.add_argument("--force", action="store_true",
                    help="refit campaigns whose inputs did not change")
+    b.add_argument("--runs-table", default="auto", choices=("auto", "all", "summary"),
+                   help="list each run in the campaign reports (all), summarise the runs "
+                        "(summary), or list them up to 1,000 runs and summarise beyond (auto, "
+                        "the default)")
+    b.add_argument("--residuals", action="store_true",
+                   help="add every run's residuals to the campaign reports")
 
     m = sub.add_parser("formulas", help="evaluate the approximate formulae for a campaign")
     m.add_argument("path", help="campaign directory, or a campaign.toml (or a directory "
@@ -413,7 +419,8 @@ def _cmd_refit(args: argparse.Namespace) -> int:
     try:
         summary = refit(args.root, args.out, model=args.model, formats=formats,
                         force=args.force, jobs=args.jobs, progress=bar,
-                        fit_options={"fixed": fixed} if fixed else None)
+                        fit_options={"fixed": fixed} if fixed else None,
+                        runs=args.runs_table, residuals=args.residuals)
     finally:
         signal.signal(signal.SIGTERM, previous)
         if bar is not None:

@@ -8,7 +8,6 @@ included, and no polynomial is written twice.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -92,10 +91,25 @@ def paper_linear_derivatives(model: str | ModelForm,
     return out
 
 
-@lru_cache(maxsize=256)
+_LINEAR_TERMS: dict[int, tuple[ModelForm, Any]] = {}
+
+
 def _linear_terms(form: ModelForm) -> tuple[tuple[str, int, tuple[tuple[str, float], ...]], ...]:
     """Per linear derivative: its name, power of beta, and the form's terms of those powers
-    (name and printed sign, in the form's order)."""
+    (name and printed sign, in the form's order); kept per form object (hashing a form hashes
+    every term)."""
+    found = _LINEAR_TERMS.get(id(form))
+    if found is not None and found[0] is form:
+        return found[1]
+    value = _linear_terms_of(form)
+    if len(_LINEAR_TERMS) > 256:
+        _LINEAR_TERMS.clear()
+    _LINEAR_TERMS[id(form)] = (form, value)
+    return value
+
+
+def _linear_terms_of(form: ModelForm
+                     ) -> tuple[tuple[str, int, tuple[tuple[str, float], ...]], ...]:
     out = []
     for eq, beta_order, r_order, name in (("Y", 1, 0, "Yb"), ("Y", 0, 1, "Yr"),
                                           ("N", 1, 0, "Nb"), ("N", 0, 1, "Nr")):

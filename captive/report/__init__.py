@@ -176,11 +176,14 @@ def _extremes(values: Any) -> list[float]:
 
 def campaign_report(analysis: CampaignAnalysis, *,
                     figures: Mapping[str, bytes] | None = None,
-                    coefficients: pd.DataFrame | Table | None = None) -> Report:
+                    coefficients: pd.DataFrame | Table | None = None,
+                    runs: str = "auto", residuals: bool = False) -> Report:
     """The report of one campaign's analysis.
 
     ``coefficients`` may pass in :func:`coefficient_rows` (or :func:`coefficient_table`) of
-    the same analysis, if already made.
+    the same analysis, if already made. ``runs``: list every run (``"all"``), summarise them
+    (``"summary"``) or list them up to :data:`captive.report.sizing.LISTED_RUNS` runs
+    (``"auto"``); ``residuals``: add every run's residuals (see :mod:`captive.report.sizing`).
     """
     c, r = analysis.campaign, analysis.result
     test = c.column("test")
@@ -210,6 +213,9 @@ def campaign_report(analysis: CampaignAnalysis, *,
     })
     tables.update(analysis.tables)
     tables["runs"] = _runs_table(analysis)
+    from .sizing import size_tables  # how many runs the report lists (huge campaigns)
+
+    meta["runs"].update(size_tables(tables, analysis, runs=runs, residuals=residuals))
     title = f"{c.name}: ship {c.ship.name}, {c.condition.label or 'condition'}, model {r.model}"
     return Report(kind="campaign", title=title, meta=meta, tables=tables,
                   notes=analysis.notes, figures=dict(figures or {}))
