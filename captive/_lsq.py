@@ -159,7 +159,8 @@ def _loo_joint(problem: EquationProblem) -> np.ndarray:
     # the last bit: keep them as they are for the numbers to stay the same)
     X = problem.X[:, cols]
     sw = np.sqrt(w[active])
-    A = X[active] * sw[:, None]
+    A = X[active]
+    A *= sw[:, None]                        # (in place: the same numbers, one copy fewer)
     G = A.T @ A
     out = np.full(problem.n, np.nan)
     if not _solvable_one(G):

@@ -343,18 +343,19 @@ class Campaign:
                   particulars_source: str | None = None,
                   rudder: Mapping[str, float] | None = None,
                   propeller: Mapping[str, float] | None = None,
-                  rig_x_G: float | None = None) -> Campaign:
+                  rig_x_G: float | None = None, copy: bool = True) -> Campaign:
         """Validate a table of runs (columns as in ``runs.csv``) and build a campaign.
 
         ``source`` names the table in error messages (a file path when loaded from disk);
         ``header_lines`` is the number of file lines above the first data row, so that errors
         name the file's own line numbers; ``particulars_source`` names where the particulars
         came from (default: ``source``); ``rig_x_G`` is the rig mass's centre of gravity
-        (default: the model's x_G).
+        (default: the model's x_G); ``copy=False`` uses the table's numeric columns as they
+        are, not copies (for a table nobody else holds: :func:`load_campaign`'s own).
         """
         where = particulars_source or source
         _check_particulars(ship, condition, rho, rig_mass, where)
-        columns = _validate_runs(runs, source, header_lines)
+        columns = _validate_runs(runs, source, header_lines, copy=copy)
         has_rat = bool((columns["test"] == "RAT").any())
         if has_rat and not inertia_corrected:
             if condition.mass is None:
@@ -455,7 +456,7 @@ def load_campaign(path: str | Path) -> Campaign:
             inertia_corrected=records.get("inertia_corrected", False),
             rig_mass=records.get("rig_mass", 0.0), source=str(runs_path), path=path,
             header_lines=header_lines, particulars_source=str(toml_path),
-            rig_x_G=records.get("rig_x_G"),
+            rig_x_G=records.get("rig_x_G"), copy=False,
             **appendages)
     return _with_conditions(campaign, meta, toml_path)
 
@@ -781,8 +782,8 @@ def _check_mass(ship: Ship, condition: LoadCondition, rho: float, source: str) -
             f"{100 * MASS_TOLERANCE:g} %): check the particulars", CampaignWarning, stacklevel=4)
 
 
-def _validate_runs(runs: pd.DataFrame, source: str, header_lines: int = 1
-                   ) -> dict[str, np.ndarray]:
+def _validate_runs(runs: pd.DataFrame, source: str, header_lines: int = 1, *,
+                   copy: bool = True) -> dict[str, np.ndarray]:
     """The validated columns of a runs table (numbers as float arrays), in their order."""
     if not isinstance(runs, pd.DataFrame):
         raise CampaignError(f"{source}: runs must be a table (pandas DataFrame)")
@@ -808,14 +809,14 @@ def _validate_runs(runs: pd.DataFrame, source: str, header_lines: int = 1
 
     run_list = [str(v).strip() for v in columns["run"]]
     distinct = set(run_list)                     # (one pass in C: the checks below are rare)
-    if "" in distinct or any(len(r) == 3 and r.lower() == "nan" for r in distinct):
+    if "" in distinct or not distinct.isdisjoint(_NAN_SPELLINGS):
         for i, r in enumerate(run_list):
             if r == "" or r.lower() == "nan":
                 raise CampaignError(f"{source}: {_row_label(i)}: run is empty")
     run = np.array(run_list, dtype=object)
     columns["run"] = run
     for col in NUMERIC_COLUMNS:
-        columns[col] = _numeric_column(columns[col], col, run, source, _row_label)
+        columns[col] = _numeric_column(columns[col], col, run, source, _row_label, copy=copy)
     for col in RUDDER_COLUMNS + MEASURED_COLUMNS:
         if col in columns:
             columns[col] = _numeric_column(columns[col], col, run, source, _row_label,
@@ -864,6 +865,11 @@ def _validate_runs(runs: pd.DataFrame, source: str, header_lines: int = 1
     return columns
 
 
+# "nan" in any case, as a run id (what an empty cell reads as): refused
+_NAN_SPELLINGS = frozenset("".join(c) for c in __import__("itertools").product(
+    *zip("nan", "NAN", strict=True)))
+
+
 def _test_types(raw: np.ndarray) -> np.ndarray:
     """Each run's test type as written, stripped and in capitals (an object array of str)."""
     codes, uniques = pd.factorize(raw, use_na_sentinel=False)  # few distinct values: map them
@@ -872,9 +878,10 @@ def _test_types(raw: np.ndarray) -> np.ndarray:
 
 
 def _numeric_column(values: np.ndarray, name: str, run_ids: np.ndarray, source: str,
-                    row_label: Callable[[int], str], allow_missing: bool = False) -> np.ndarray:
+                    row_label: Callable[[int], str], allow_missing: bool = False,
+                    copy: bool = True) -> np.ndarray:
     if values.dtype.kind in "fiu":                 # numbers already (not bool, not text)
-        values = values.astype(float)
+        values = values.astype(float, copy=copy)
         if not allow_missing and np.isfinite(values).all():
             return values
         column = pd.Series(values)

@@ -38,8 +38,8 @@ from collections.abc import Callable
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
+from ._distributions import norm_ppf, t_ppf
 from .errors import FitError
 from .fit import (
     RESPONSE,
@@ -330,8 +330,8 @@ def convert_form(result: FitResult, target: str | ModelForm, *,
         covs[eq] = pd.DataFrame(cov, index=names, columns=names)
         d = result.diagnostics.loc[eq]
         df = float(d["df_resid"]) if "df_resid" in d else np.inf
-        q = float(stats.norm.ppf(1 - result.alpha / 2) if result.method.startswith("rlm")
-                  else stats.t.ppf(1 - result.alpha / 2, df))
+        q = float(norm_ppf(1 - result.alpha / 2) if result.method.startswith("rlm")
+                  else t_ppf(1 - result.alpha / 2, df))
         se = np.sqrt(np.clip(np.diag(cov), 0, None))
         for name, v, s in zip(names, theta, se, strict=True):
             rows.append({"name": name, "value": float(v), "stderr": float(s),

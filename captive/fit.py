@@ -801,6 +801,12 @@ def _unidentifiable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray
     keep = [j for j, t in enumerate(terms) if t.name not in problems]
     if keep:
         scaled = X[:, keep] / norms[keep]
+        if scaled.shape[0] >= scaled.shape[1]:
+            # the singular values alone first: V (and the U that comes with it, the size of
+            # the design) only when some are small enough to make a null space
+            s = np.linalg.svd(scaled, compute_uv=False)
+            if s.min() > 10 * _RANK_TOLERANCE * max(s.max(), 1e-300):
+                return problems
         # the full V is needed only when there are fewer runs than terms (the U it would also
         # build costs milliseconds at 100 runs)
         _, s, vt = np.linalg.svd(scaled, full_matrices=scaled.shape[0] < scaled.shape[1])
@@ -926,7 +932,11 @@ def variance_inflation(X: np.ndarray) -> np.ndarray:
     stds = X.std(axis=0)
     safe = stds > 1e-10
     Z = X.copy()
-    Z[:, safe] = (X[:, safe] - X[:, safe].mean(axis=0)) / stds[safe]
+    centred = X[:, safe]                 # (the same arithmetic in place: one copy, not four)
+    centred -= centred.mean(axis=0)
+    centred /= stds[safe]
+    Z[:, safe] = centred
+    del centred
     G = Z.T @ Z
     diag = np.diag(G)
     out = np.empty(p)
@@ -1120,12 +1130,18 @@ def _solve_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
     problems_out: dict[str, EquationProblem] = {}
     down: dict[str, dict[str, float]] = {}
     resid_cols: dict[str, np.ndarray] = {}
-    for eq, arr in arrays.items():
+    designs = {}
+    for eq in arrays:
         est = [form.term(n) for n in chosen if form.term(n).equation == eq]
         fix = [t for t in form.equation_terms(eq) if t.name in fixed]
-        X = _design(est, beta, r_prime, columns)
+        designs[eq] = (est, fix, _design(est, beta, r_prime, columns),
+                       _design(fix, beta, r_prime, columns) if fix else None)
+    if columns is not None:
+        columns.clear()          # made for this fit: the designs hold what is needed of them
+    for eq, arr in arrays.items():
+        est, fix, X, X_fix = designs.pop(eq)
         y_obs = arr.y_obs
-        offset = (_design(fix, beta, r_prime, columns) @ np.array([fixed[t.name] for t in fix])
+        offset = (X_fix @ np.array([fixed[t.name] for t in fix])
                   if fix else np.zeros(beta.size))
         y = y_obs - offset
         w_abs = arr.weights

@@ -560,7 +560,7 @@ def repeat_runs(result: FitResult, campaign: Campaign, *, alpha: float = 0.05) -
             "setting": gid, "test": np.asarray(campaign.column("test"))[rep][first],
             **{c: np.bincount(codes, np.asarray(campaign.column(c), dtype=float)[rep]) / n_g
                for c in ("U", "beta_deg", "r_prime")},
-            "n": n_g, "runs": [";".join(run_ids[codes == k]) for k in range(gid.size)]}
+            "n": n_g, "runs": _joined_by_group(run_ids, codes, gid.size)}
         for eq in eqs:
             y = np.asarray(campaign.column(_PRIME[eq]), dtype=float)[rep]
             mean = np.bincount(codes, y) / n_g
@@ -617,6 +617,14 @@ def repeat_runs(result: FitResult, campaign: Campaign, *, alpha: float = 0.05) -
 
 # the tables are made when first read: a report needs only their plain data
 defer_fields(RepeatAnalysis, ("groups", "pure_error"))
+
+
+def _joined_by_group(ids: np.ndarray, codes: np.ndarray, n_groups: int) -> list[str]:
+    """The ids of each group (in their order), joined by ``;``: one sort, not a pass a group."""
+    order = np.argsort(codes, kind="stable")
+    bounds = np.searchsorted(codes[order], np.arange(n_groups + 1))
+    ordered = ids[order]
+    return [";".join(ordered[bounds[k]:bounds[k + 1]]) for k in range(n_groups)]
 
 
 # --- Monte-Carlo ---------------------------------------------------------------------------

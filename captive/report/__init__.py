@@ -196,8 +196,8 @@ def campaign_report(analysis: CampaignAnalysis, *,
         "runs": {"n": int(c.n_runs), "n_ott": int(np.count_nonzero(test == "OTT")),
                  "n_rat": int(np.count_nonzero(is_rat)),
                  "beta_deg_range": _extremes(c.column("beta_deg")),
-                 "r_prime_values": sorted({round(float(v), 4) for v in nominal_levels(
-                     np.asarray(c.column("r_prime"))[is_rat], R_PRIME_TOLERANCE)})},
+                 "r_prime_values": sorted({round(float(v), 4) for v in np.unique(nominal_levels(
+                     np.asarray(c.column("r_prime"))[is_rat], R_PRIME_TOLERANCE))})},
         "omitted": dict(r.omitted),
     }
     if analysis.ittc is not None:          # test conditions and uncertainty (ITTC)

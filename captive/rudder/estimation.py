@@ -48,9 +48,8 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-import statsmodels.api as sm
-from scipy import optimize, stats
 
+from .._distributions import t_ppf
 from .._plain import records, to_plain
 from ..campaign import BETA_DEG_TOLERANCE, Campaign
 from ..conventions import (
@@ -205,7 +204,7 @@ def _interval(value: float, stderr: float | None, df: float, alpha: float,
     runs = tuple(str(r) for r in runs)
     if stderr is None or not math.isfinite(stderr) or not df > 0:
         return Parameter(float(value), None, None, None, runs)
-    q = float(stats.t.ppf(1 - alpha / 2, df))
+    q = float(t_ppf(1 - alpha / 2, df))
     return Parameter(float(value), float(stderr), float(value - q * stderr),
                      float(value + q * stderr), runs)
 
@@ -351,6 +350,8 @@ def estimate(campaign: Campaign, *, model: str = "mmg_cubic", f_alpha: float | N
             continue
         cols = np.column_stack([hull_cols] + [extra[j][1] for j in keep])
         y = runs[f"{eq}_prime"].to_numpy(dtype=float)[mask]
+        import statsmodels.api as sm
+
         res = sm.OLS(y, cols).fit()
         df = float(res.df_resid)
         for pos, j in enumerate(keep):
@@ -565,6 +566,8 @@ def _fit_normal_force(*, runs: dict[str, np.ndarray], rho: float, area: float, e
     start = np.array([_START.get(n, 1.0) for n in free])
     n_obs, n_par = ids.size, len(free)
     method = "lm" if n_obs >= n_par else "trf"
+    from scipy import optimize
+
     sol = optimize.least_squares(residual, start, method=method, xtol=1e-15, ftol=1e-15,
                                  gtol=1e-15, max_nfev=20000)
     theta = sol.x
