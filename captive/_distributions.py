@@ -33,7 +33,8 @@ def t_ppf(q: Any, df: Any) -> Any:
     q, df = np.asarray(q, dtype=float), np.asarray(df, dtype=float)
     with np.errstate(invalid="ignore"):
         ok = (df > 0) & (q >= 0) & (q <= 1)
-        return _out(np.where(ok, special.stdtrit(df, q), np.nan))
+        inner = np.where(q == 0, -np.inf, np.where(q == 1, np.inf, special.stdtrit(df, q)))
+        return _out(np.where(ok, inner, np.nan))     # (the ends of the support, as stats)
 
 
 def t_cdf(x: Any, df: Any) -> Any:
@@ -47,7 +48,8 @@ def norm_ppf(q: Any) -> Any:
     """``scipy.stats.norm.ppf(q)``: the q-quantile of the standard normal distribution."""
     q = np.asarray(q, dtype=float)
     with np.errstate(invalid="ignore"):
-        return _out(np.where((q >= 0) & (q <= 1), special.ndtri(q), np.nan))
+        inner = np.where(q == 0, -np.inf, np.where(q == 1, np.inf, special.ndtri(q)))
+        return _out(np.where((q >= 0) & (q <= 1), inner, np.nan))
 
 
 def norm_cdf(x: Any) -> Any:

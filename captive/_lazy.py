@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 from typing import Any
 
-__all__ = ["Deferred", "DeferredField", "data_of", "defer_fields"]
+__all__ = ["Deferred", "DeferredField", "data_of", "defer_fields", "deferred"]
 
 
 class Deferred:
@@ -64,7 +64,12 @@ def defer_fields(cls: type, names: Iterable[str]) -> None:
             return previous(self)
         return dict(self.__dict__)
 
-    cls.__getstate__ = __getstate__  # type: ignore[attr-defined]
+    setattr(cls, "__getstate__", __getstate__)  # noqa: B010 - a class made elsewhere
+
+
+def deferred(build: Callable[[], Any], data: Any = None) -> Any:
+    """A :class:`Deferred` (typed as the field it stands for)."""
+    return Deferred(build, data)
 
 
 def data_of(obj: Any, name: str) -> Any:

@@ -12,6 +12,7 @@ import os
 import secrets
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 __all__ = ["atomic_write_bytes", "atomic_write_many", "atomic_write_text"]
 
@@ -73,7 +74,7 @@ def atomic_write_text(path: str | Path, text: str, encoding: str = "utf-8", *,
                               fsync=fsync, tmp_dir=tmp_dir)
 
 
-def atomic_write_many(files: Mapping[str | Path, bytes], *, fsync: bool = False,
+def atomic_write_many(files: Mapping[Any, bytes], *, fsync: bool = False,
                       tmp_dir: str | Path | None = None) -> list[Path]:
     """Write several files atomically, each as :func:`atomic_write_bytes` would, in order.
 

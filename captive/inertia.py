@@ -180,9 +180,8 @@ def check_declaration(campaign: Any, result: Any) -> str | None:
     """
     from ._warn import warn
     from .errors import InertiaWarning
-    from .formulas import REGISTRY, estimate_all, paper_linear_derivatives
-
     from .fit import _coefficient_data
+    from .formulas import REGISTRY, estimate_all, paper_linear_derivatives
 
     coefficients = _coefficient_data(result)          # columns of plain values, by name
     fitted = set(coefficients["name"])

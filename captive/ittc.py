@@ -50,8 +50,6 @@ def ittc_tables(campaign: Campaign, result: FitResult,
     ``comparison_expanded`` (the formula comparison with U) and ``stability_uncertainty``
     (C -+ U and P(stable)).
     """
-    from .compare import expanded_comparison
-    from .stability import stability_uncertainty
 
     from .compare import _expanded_comparison
     from .stability import _stability_uncertainty

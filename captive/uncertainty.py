@@ -79,7 +79,7 @@ import pandas as pd
 from scipy import special
 
 from ._distributions import f_sf
-from ._lazy import Deferred, data_of, defer_fields
+from ._lazy import Deferred, defer_fields, deferred
 from ._lsq import EquationProblem
 from ._plain import records, to_plain
 from .campaign import BETA_DEG_TOLERANCE, R_PRIME_TOLERANCE, Campaign, nominal_levels
@@ -912,7 +912,7 @@ def uncertainty_budget(result: FitResult, campaign: Campaign, *, method: str = "
                 "sensitivity": float(sensitivity_per_unit[src][j]) if s else math.nan,
                 "contribution": u_i, "dof": nu_i,
                 "share": u_i**2 / total if total > 0 and math.isfinite(total) else math.nan})
-    with_c = math.isfinite(rows[-1]["value"])          # the last row is C's
+    with_c = math.isfinite(float(rows[-1]["value"]))   # type: ignore[arg-type]  # C's row
     if not with_c:
         notes.append("course-stability criterion C not in the budget (needs Yb, Yr, Nb, Nr, "
                      "the mass and x_G)")
@@ -942,7 +942,7 @@ def uncertainty_budget(result: FitResult, campaign: Campaign, *, method: str = "
     return UncertaintyBudget(
         campaign=result.campaign, model=result.model, method=method,
         sources=tuple(chain.sources.values()), coefficients=Deferred(coefficients, kept),
-        budget=Deferred(budget, kept_budget), covariance=Deferred(covariance),
+        budget=Deferred(budget, kept_budget), covariance=deferred(covariance),
         covariance_all=Deferred(lambda: pd.DataFrame(cov_total, index=names, columns=names)),
         covariance_A=Deferred(lambda: pd.DataFrame(cov_a, index=names, columns=names)),
         covariance_B=Deferred(lambda: pd.DataFrame(cov_b, index=names, columns=names)),

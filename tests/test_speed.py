@@ -87,3 +87,266 @@ def test_fit_numbers_as_before(case, campaigns):
     if "residuals" in case:
         _assert_frame(result.residuals.drop(columns=["test"]), case["residuals"],
                       f"{where} residuals")
+
+
+# --- startup: heavy libraries imported where first needed --------------------------------------
+
+def _python(code: str) -> str:
+    env = {**__import__("os").environ, "PYTHONPATH": str(REPO)}
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True, env=env, cwd=str(REPO.parent)).stdout
+
+
+HEAVY = ("matplotlib", "statsmodels", "scipy", "pandas")
+
+
+def test_import_captive_loads_no_heavy_library():
+    loaded = _python("import sys, captive\n"
+                     f"print(' '.join(m for m in {HEAVY!r} if m in sys.modules))").split()
+    assert loaded == []
+
+
+def test_help_loads_no_heavy_library():
+    code = ("import sys, contextlib, io\n"
+            "from captive.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            "    main(['--help']) if False else None\n"
+            "    try:\n"
+            "        main(['refit', '--help'])\n"
+            "    except SystemExit:\n"
+            "        pass\n"
+            f"print(' '.join(m for m in {HEAVY!r} if m in sys.modules))")
+    assert _python(code).split() == []
+
+
+def test_an_ols_fit_and_analysis_load_neither_statsmodels_nor_matplotlib(tmp_path):
+    code = ("import sys, warnings\n"
+            "warnings.simplefilter('ignore')\n"
+            "import captive\n"
+            f"c = captive.load_campaign({str(SAMPLES / 'H-full')!r})\n"
+            "captive.analyse(c)\n"
+            "print(' '.join(m for m in ('statsmodels', 'matplotlib', 'scipy.stats') "
+            "if m in sys.modules))")
+    assert _python(code).split() == []
+
+
+def test_lazy_names_are_the_functions_not_the_modules():
+    import captive.bootstrap  # noqa: F401 - the submodules, imported by name
+    import captive.fit  # noqa: F401
+
+    assert callable(captive.fit) and captive.fit.__module__ == "captive.fit"
+    assert callable(captive.bootstrap) and captive.bootstrap.__name__ == "bootstrap"
+    assert set(captive.__all__) <= set(dir(captive))
+    for name in captive.__all__:
+        assert getattr(captive, name) is not None
+    with pytest.raises(AttributeError):
+        captive.no_such_name  # noqa: B018
+
+
+# --- scipy.special in place of scipy.stats: the same numbers, bit for bit ----------------------
+
+def test_distributions_equal_scipy_stats_bit_for_bit():
+    from scipy import stats
+
+    from captive import _distributions as d
+
+    q = np.array([0.0, 1e-12, 0.025, 0.5, 0.975, 0.995, 1.0, 1.5, -0.1, np.nan])
+    dfs = np.array([0.5, 1, 2.5, 7, 96, 1e6, np.inf, 0, -1])
+    for df in dfs:
+        np.testing.assert_array_equal(d.t_ppf(q, df), stats.t.ppf(q, df))
+        x = np.linspace(-8, 8, 41)
+        np.testing.assert_array_equal(d.t_cdf(x, df), stats.t.cdf(x, df))
+    np.testing.assert_array_equal(d.norm_ppf(q), stats.norm.ppf(q))
+    x = np.concatenate([np.linspace(-40, 40, 81), [np.inf, -np.inf, np.nan]])
+    np.testing.assert_array_equal(d.norm_cdf(x), stats.norm.cdf(x))
+    F = np.concatenate([np.linspace(-1, 60, 123), [np.inf, np.nan]])
+    for a, b in ((1, 10), (3.5, 50), (12, 2), (0, 4), (5, -1)):
+        np.testing.assert_array_equal(d.f_sf(F, a, b), stats.f.sf(F, a, b))
+    assert isinstance(d.t_ppf(0.975, 10.0), float)
+
+
+# --- the report writers: plain tables give what the DataFrames gave --------------------------
+
+def _reference_json(report) -> bytes:
+    """The JSON writer as it was: every table through its DataFrame, one json.dumps."""
+    from captive._plain import to_plain
+    from captive.report.writers import _column_values
+
+    tables = {}
+    undefined = {}
+    for name, frame in report.tables.items():
+        cols = [_column_values(frame[c]) for c in frame.columns]
+        names = [str(c) for c in frame.columns]
+        tables[name] = [dict(zip(names, row, strict=True)) for row in zip(*cols, strict=True)]
+        for column, series in frame.items():
+            if series.dtype.kind == "f" and not np.isfinite(series.to_numpy()).all():
+                undefined[f"tables.{name}.{column}"] = (
+                    "null where the row has no such number (a formula set without that "
+                    "coefficient, a statistic undefined for the fit)")
+    payload = {"schema": f"captive.{report.kind}-report",
+               "schema_version": report.meta.get("schema_version"), "kind": report.kind,
+               "title": report.title, "meta": to_plain(report.meta), "tables": tables,
+               "notes": list(report.notes)}
+    if undefined:
+        payload["undefined"] = undefined
+    return (json.dumps(payload, allow_nan=False) + "\n").encode()
+
+
+def _reference_csv(report) -> bytes:
+    """The CSV writer as it was: csv.writer, a row a value, from the DataFrames."""
+    import csv
+    import io
+
+    from captive.report.writers import _column_values, _csv_value, _flatten, neutralise
+
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(["section", "item", "field", "value"])
+    for key, value in _flatten(report.meta):
+        writer.writerow(["meta", neutralise(key), "value", _csv_value(value)])
+    for name, table in report.tables.items():
+        if not len(table.columns):
+            continue
+        fields = [str(c) for c in table.columns]
+        columns = [_column_values(table[c]) for c in table.columns]
+        at = fields.index("name") if "name" in fields else 0
+        prefix = columns[fields.index("set")] if "set" in fields and "name" in fields else None
+        for i, row in enumerate(zip(*columns, strict=True)):
+            item = str(row[at]) if prefix is None else f"{prefix[i]}/{row[at]}"
+            if isinstance(row[at], str) or prefix is not None:
+                item = neutralise(item)
+            writer.writerows([name, item, neutralise(f), _csv_value(v)]
+                             for f, v in zip(fields, row, strict=True))
+    for i, note in enumerate(report.notes):
+        writer.writerow(["notes", str(i + 1), "text", neutralise(note)])
+    return buf.getvalue().encode("utf-8", errors="backslashreplace")
+
+
+@pytest.mark.parametrize("name", ["H-full", "A-ballast-trim", "C-ballast-trim",
+                                  "S60-4210W-d0.6-trim+0.414", "H-full-pmm"])
+def test_reports_from_plain_tables_equal_those_from_dataframes(name, campaigns):
+    from captive.analysis import analyse
+    from captive.report import campaign_report
+    from captive.report.writers import render_files
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        report = campaign_report(analyse(campaigns(name)))
+    files = render_files(report, "unused", "x", ("json", "csv"))   # plain tables, no frames
+    fast = {p.suffix: data for p, data in files.items()}
+    assert fast[".json"] == _reference_json(report)
+    assert fast[".csv"] == _reference_csv(report)
+    # and each plain table's dtype kinds are its DataFrame's
+    from captive._table import plain_tables
+
+    for table_name, table in plain_tables(report.tables).items():
+        frame = report.tables[table_name]
+        assert table.names == [str(c) for c in frame.columns], table_name
+        floats = {str(c) for c in frame.columns if frame[c].dtype.kind == "f"}
+        assert set(table.float_columns()) == floats, table_name
+
+
+def test_csv_fields_quoted_as_the_csv_module_quotes_them():
+    import csv
+    import io
+
+    from captive.report.writers import _csv_field
+
+    rng = np.random.default_rng(7)
+    alphabet = list('ab ,"\n\r\t\';=-+@\\x\u00e9\u2028')
+    for _ in range(2000):
+        text = "".join(rng.choice(alphabet, size=rng.integers(0, 9)))
+        buf = io.StringIO()
+        csv.writer(buf, lineterminator="\n").writerow([text, "x"])
+        assert _csv_field(text) + ",x\n" == buf.getvalue(), repr(text)
+
+
+# --- reports sized by what a reader needs -------------------------------------------------------
+
+def test_reports_beyond_the_limit_summarise_the_runs(campaigns, monkeypatch):
+    import jsonschema
+    import pandas as pd
+
+    from captive.analysis import analyse
+    from captive.report import campaign_report, schema, sizing
+    from captive.report.writers import render
+
+    c = campaigns("H-full")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        analysis = analyse(c)
+    listed = campaign_report(analysis)
+    assert "runs" in listed.tables and "runs_summary" not in listed.tables
+    assert "listed" not in listed.meta["runs"]             # as reports always were
+    monkeypatch.setattr(sizing, "LISTED_RUNS", c.n_runs - 1)
+    report = campaign_report(analysis)
+    assert "runs" not in report.tables and "run_conditions" not in report.tables
+    assert report.meta["runs"]["listed"] == "summary"
+    jsonschema.validate(json.loads(render(report, "json")), schema())
+    # the summary against the runs, grouped here by hand (r' levels are exact in this sample)
+    raw = pd.read_csv(SAMPLES / "H-full" / "runs.csv", comment="#")
+    summary = report.tables["runs_summary"]
+    expected = raw.groupby(["test", "r_prime"]).agg(n=("run", "size"), lo=("beta_deg", "min"),
+                                                     hi=("beta_deg", "max")).reset_index()
+    assert summary["n"].sum() == len(raw)
+    assert list(summary["test"]) == list(expected["test"])
+    np.testing.assert_allclose(summary["r_prime"], expected["r_prime"], atol=1e-6)
+    np.testing.assert_array_equal(summary["n"], expected["n"])
+    np.testing.assert_array_equal(summary["beta_deg_min"], expected["lo"])
+    np.testing.assert_array_equal(summary["beta_deg_max"], expected["hi"])
+    conditions = report.tables["run_conditions_summary"]
+    assert conditions["n"].sum() == len(raw)
+    full = campaign_report(analysis, runs="all")
+    assert "runs" in full.tables and len(full.tables["runs"]) == c.n_runs
+    with pytest.raises(ValueError, match="runs must be one of"):
+        campaign_report(analysis, runs="some")
+
+
+def test_the_residual_table_on_request(campaigns):
+    from captive.analysis import analyse
+    from captive.report import campaign_report
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        analysis = analyse(campaigns("H-full"))
+    assert "residuals" not in campaign_report(analysis).tables
+    table = campaign_report(analysis, residuals=True).tables["residuals"]
+    expected = analysis.result.residuals
+    assert list(table["run"]) == list(expected.index)
+    for eq in ("Y", "N"):
+        for part in ("resid", "loo", "weight"):
+            np.testing.assert_array_equal(table[f"{eq}_{part}"], expected[f"{eq}_{part}"])
+
+
+def test_refit_report_options_count_in_the_skip_hash(tmp_path):
+    import shutil
+
+    from captive.batch import refit
+
+    shutil.copytree(SAMPLES / "H-full", tmp_path / "in" / "H-full")
+    out = tmp_path / "out"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        first = refit(tmp_path / "in", out, runs="summary", residuals=True)
+        again = refit(tmp_path / "in", out, runs="summary", residuals=True)
+        default = refit(tmp_path / "in", out)
+    assert first.n_ok == 1 and again.n_skipped == 1 and default.n_ok == 1
+    doc = json.loads((out / "campaigns" / "H-full" / "H-full.json").read_text())
+    assert "runs" in doc["tables"] and "residuals" not in doc["tables"]
+    with pytest.raises(captive.CaptiveError, match="runs must be one of"):
+        refit(tmp_path / "in", out, runs="every")
+
+
+def test_atomic_write_many_renames_only_whole_files(tmp_path):
+    from captive.atomic import atomic_write_many
+
+    tmp = tmp_path / "tmp"
+    paths = atomic_write_many({tmp_path / "a" / "x.json": b"1", tmp_path / "b.csv": b"2"},
+                              tmp_dir=tmp)
+    assert [p.read_bytes() for p in paths] == [b"1", b"2"]
+    assert list(tmp.iterdir()) == []
+    with pytest.raises(TypeError):         # the second cannot be written: nothing is replaced
+        atomic_write_many({tmp_path / "b.csv": b"new", tmp_path / "c": "not bytes"},
+                          tmp_dir=tmp)
+    assert (tmp_path / "b.csv").read_bytes() == b"2"
+    assert not (tmp_path / "c").exists() and list(tmp.iterdir()) == []

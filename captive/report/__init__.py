@@ -144,7 +144,10 @@ def _diagnostics_table(result: Any) -> Table:
     from .._lazy import data_of
 
     diags = data_of(result, "diagnostics")
-    build = (lambda: result.diagnostics.reset_index(names="equation"))
+
+    def build() -> pd.DataFrame:
+        return result.diagnostics.reset_index(names="equation")
+
     if diags is None:
         return Table.from_frame(build())
     eqs = list(diags)
@@ -215,7 +218,8 @@ def campaign_report(analysis: CampaignAnalysis, *,
     tables["runs"] = _runs_table(analysis)
     from .sizing import size_tables  # how many runs the report lists (huge campaigns)
 
-    meta["runs"].update(size_tables(tables, analysis, runs=runs, residuals=residuals))
+    runs_meta: dict[str, Any] = meta["runs"]  # type: ignore[assignment]
+    runs_meta.update(size_tables(tables, analysis, runs=runs, residuals=residuals))
     title = f"{c.name}: ship {c.ship.name}, {c.condition.label or 'condition'}, model {r.model}"
     return Report(kind="campaign", title=title, meta=meta, tables=tables,
                   notes=analysis.notes, figures=dict(figures or {}))

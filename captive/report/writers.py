@@ -290,11 +290,11 @@ def render_csv(report: Report, plain: Plain | None = None,
             if isinstance(key, str) or prefix is not None:
                 item = neutralise(item)
             starts.append(f"{head},{_csv_field(item)},")
-        floats = texts.get(name) if texts else None
+        floats = (texts.get(name) if texts else None) or [None] * len(fields)
         by_column = [[f"{start}{field},{v}\n" for start, v in zip(
-            starts, (_csv_cells(col, kinds.get(f, "O")) if floats is None or floats[j] is None
-                     else ["" if x is None else x for x in floats[j]]), strict=True)]
-            for j, (f, field, col) in enumerate(zip(fields, safe_fields, columns, strict=True))]
+            starts, (_csv_cells(col, kinds.get(f, "O")) if text is None
+                     else ["" if x is None else x for x in text]), strict=True)]
+            for f, field, col, text in zip(fields, safe_fields, columns, floats, strict=True)]
         lines.extend([line for row in zip(*by_column, strict=True) for line in row])
     for i, note in enumerate(report.notes):
         lines.append(f"notes,{i + 1},text,{_csv_field(neutralise(note))}\n")
