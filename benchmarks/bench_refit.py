@@ -92,16 +92,16 @@ def memory(runs: int, tmp: Path) -> None:
         capture_output=True, text=True, check=True)
     size = int(table.stdout)
     script = (
-        "import resource, sys, time, warnings\n"
+        "import sys, time, warnings\n"
         "import captive.batch, captive.analysis, captive.report.writers\n"
-        "def rss():\n"
+        "def status(key):   # VmHWM: this process image's peak (ru_maxrss keeps the parent's)\n"
         "    for line in open('/proc/self/status'):\n"
-        "        if line.startswith('VmRSS'): return int(line.split()[1]) * 1024\n"
-        "base = rss()\n"
+        "        if line.startswith(key): return int(line.split()[1]) * 1024\n"
+        "base = status('VmRSS')\n"
         "t0 = time.perf_counter()\n"
         "warnings.simplefilter('ignore')\n"
         "captive.batch.refit(sys.argv[1], sys.argv[2], formats=('json', 'csv'), force=True)\n"
-        "peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024\n"
+        "peak = status('VmHWM')\n"
         "print(base, peak, time.perf_counter() - t0)\n")
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
     res = subprocess.run([sys.executable, "-c", script, str(folder), str(tmp / "memout")],

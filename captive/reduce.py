@@ -40,7 +40,7 @@ from .conventions import drift_angle, velocities
 from .errors import RecordError
 from .inertia import remove_rigid_body_inertia
 from .io import RawRecord, RecordWarning, find_records, load_profile, read_record
-from .io._stats import effective_sample_size
+from .io._stats import WHOLE_SERIES_LIMIT, effective_sample_size
 from .io.profile import Profile
 from .io.units import si_factor
 
@@ -243,11 +243,14 @@ def _statistics(series: Mapping[str, np.ndarray], window: Window
                 break
         else:
             distinct.append(i)
-    if distinct:
+    if distinct and n > WHOLE_SERIES_LIMIT:        # long windows: a series at a time
+        for i in distinct:
+            n_eff[i] = effective_sample_size(np.asarray(series[names[i]], dtype=float)[sl])[0]
+    elif distinct:
         block = np.vstack([np.asarray(series[names[i]], dtype=float)[sl] for i in distinct])
         n_eff[distinct] = effective_sample_size(block)
-        for i, j in same_as.items():
-            n_eff[i] = n_eff[j]
+    for i, j in same_as.items():
+        n_eff[i] = n_eff[j]
     return names, mean, std, n_eff
 
 
@@ -498,10 +501,8 @@ def calibrate(record: RawRecord, prof: Profile
     if "lowpass" in win:
         order = int(win["lowpass_order"])
         names = [n for n, v in si.items() if v.size > 1]
-        block = _lowpass(np.vstack([si[n] for n in names]), float(win["lowpass"]), order, fs,
-                         src)
-        for i, n in enumerate(names):
-            si[n] = block[i]
+        for n in names:           # a channel at a time (the same numbers as all at once)
+            si[n] = _lowpass(si[n], float(win["lowpass"]), order, fs, src)
         steps.append(f"low-pass: Butterworth order {order}, {win['lowpass']:g} Hz, zero phase "
                      f"(sosfiltfilt) on {', '.join(names)}")
 

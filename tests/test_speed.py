@@ -350,3 +350,53 @@ def test_atomic_write_many_renames_only_whole_files(tmp_path):
                           tmp_dir=tmp)
     assert (tmp_path / "b.csv").read_bytes() == b"2"
     assert not (tmp_path / "c").exists() and list(tmp.iterdir()) == []
+
+
+# --- the effective sample size: bounded in cost, the same statistic ---------------------------
+
+def _ar1(n: int, phi: float, rng) -> np.ndarray:
+    """An AR(1) series written out here: x_t = phi x_(t-1) + e_t, started stationary."""
+    from scipy.signal import lfilter
+
+    e = rng.standard_normal(n)
+    e[0] /= math.sqrt(1 - phi * phi) if phi < 1 else 1.0
+    return lfilter([1.0], [1.0, -phi], e)
+
+
+def test_lag_sums_are_the_autocovariance():
+    from captive.io import _stats
+
+    x = np.random.default_rng(3).standard_normal(30_000)
+    x -= x.mean()
+    direct = np.array([x[: x.size - k] @ x[k:] for k in range(513)])
+    # sums of 30,000 products: a few units of 1e-16 of the largest term
+    np.testing.assert_allclose(_stats._lag_sums(x, 512), direct, rtol=0, atol=1e-12 * direct[0])
+
+
+@pytest.mark.parametrize("phi", [0.0, 0.5, 0.9, 0.99, 0.999])
+def test_long_series_get_the_whole_series_estimate(phi, monkeypatch):
+    """Past WHOLE_SERIES_LIMIT the lag sums come block by block (cost n log L, memory a few
+    blocks); the estimate is the one the whole-series FFT gives, to rounding."""
+    from captive.io import _stats
+
+    x = _ar1(_stats.WHOLE_SERIES_LIMIT + 5_000, phi, np.random.default_rng(int(phi * 1000)))
+    blocks = _stats.effective_sample_size(x)[0]
+    monkeypatch.setattr(_stats, "WHOLE_SERIES_LIMIT", 10**12)
+    whole = _stats.effective_sample_size(x)[0]
+    assert blocks == pytest.approx(whole, rel=1e-10)     # rounding of two FFT routes
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n", [4_000, 70_000])
+def test_standard_error_coverage(n):
+    """mean -+ 1.96 se covers the true mean (0) of AR(1) series about 95 % of the time, below
+    the limit (whole-series FFT) and above it (blocks): the statistic did not change."""
+    from captive.io._stats import standard_error
+
+    rng = np.random.default_rng(n)
+    trials = 400
+    for phi in (0.3, 0.8):
+        hits = sum(abs(x.mean()) <= 1.96 * standard_error(x)
+                   for x in (_ar1(n, phi, rng) for _ in range(trials)))
+        # binomial: 0.95 +- 3 sd over 400 trials is 0.917 to 0.983
+        assert 0.917 <= hits / trials <= 0.983, (n, phi, hits / trials)

@@ -33,6 +33,11 @@ def effective_sample_size(series: np.ndarray) -> np.ndarray:
     out = np.full(m, float(n))
     if n < 3:
         return out
+    if n > WHOLE_SERIES_LIMIT:
+        # long series: the same estimator from lag sums made block by block, each row alone
+        for i in range(m):
+            out[i] = _long_series(x[i])
+        return out
     x = x - x.mean(axis=1, keepdims=True)
     # lags up to max_lag need only n + max_lag of zero padding; most sequences end early,
     # the rest are redone with every lag
@@ -46,6 +51,55 @@ def effective_sample_size(series: np.ndarray) -> np.ndarray:
     return out
 
 
+#: Series longer than this (samples) get their autocovariance from lag sums made block by
+#: block (cost n log L for the L lags the sequence needs, memory a few blocks) instead of one
+#: FFT of the whole series (cost n log n, memory a few times the series).
+WHOLE_SERIES_LIMIT = 2**16
+_FIRST_LAGS = 512             # lags tried first; four times more until the sequence ends
+_BLOCKS_AT_ONCE = 64          # blocks transformed together (memory: 64 x 8 L samples)
+
+
+def _long_series(row: np.ndarray) -> float:
+    """:func:`effective_sample_size` of one long series."""
+    n = row.size
+    x = row - row.mean()
+    lags = _FIRST_LAGS
+    while lags < n // 4:
+        acov = _lag_sums(x, lags)
+        tau, done = _ims_tau(acov[None, :])
+        if done[0] or not np.isfinite(tau[0]):
+            break
+        lags *= 4
+    else:                                       # the sequence runs on: every lag, as before
+        tau, _ = _tau(x[None, :], n, n - 1)
+    if not np.isfinite(tau[0]):
+        return float(n)
+    return float(np.clip(n / max(float(tau[0]), 1e-12), 1.0, n))
+
+
+def _lag_sums(x: np.ndarray, lags: int) -> np.ndarray:
+    """``sum_t x_t x_(t+k)`` for k = 0..lags (the autocovariance times n), from blocks of
+    ``7 lags`` samples each correlated with its next ``8 lags`` (FFTs of 8 lags points)."""
+    from scipy import fft
+
+    n = x.size
+    size = fft.next_fast_len(8 * lags, real=True)
+    hop = size - lags                           # a block and the lags after it fit one FFT
+    blocks = -(-n // hop)
+    padded = np.zeros(blocks * hop + lags)
+    padded[:n] = x
+    out = np.zeros(lags + 1)
+    for first in range(0, blocks, _BLOCKS_AT_ONCE):
+        last = min(first + _BLOCKS_AT_ONCE, blocks)
+        starts = np.arange(first, last) * hop
+        ext = np.lib.stride_tricks.sliding_window_view(padded, hop + lags)[starts]
+        head = ext[:, :hop]
+        spec = fft.rfft(ext, size, axis=1)
+        spec *= np.conj(fft.rfft(head, size, axis=1))
+        out += fft.irfft(spec, size, axis=1)[:, :lags + 1].sum(axis=0)
+    return out
+
+
 def _tau(x: np.ndarray, n: int, max_lag: int) -> tuple[np.ndarray, np.ndarray]:
     """Integrated autocorrelation time of each row from lags 0..max_lag, and whether the
     initial positive sequence ended within them (NaN for a constant row)."""
@@ -54,10 +108,17 @@ def _tau(x: np.ndarray, n: int, max_lag: int) -> tuple[np.ndarray, np.ndarray]:
     nfft = fft.next_fast_len(n + max_lag + 1, real=True)
     spectrum = fft.rfft(x, nfft, axis=1)
     acov = fft.irfft(spectrum.real**2 + spectrum.imag**2, nfft, axis=1)[:, :max_lag + 1]
+    return _ims_tau(acov)
+
+
+def _ims_tau(acov: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Geyer's initial monotone sequence estimate of tau from each row's autocovariances at
+    lags 0..max_lag, and whether the sequence ended within them (NaN for a constant row)."""
+    max_lag = acov.shape[1] - 1
     var = acov[:, :1]
-    tau = np.full(x.shape[0], np.nan)
+    tau = np.full(acov.shape[0], np.nan)
     live = var[:, 0] > 0
-    done = np.ones(x.shape[0], dtype=bool)
+    done = np.ones(acov.shape[0], dtype=bool)
     if not live.any():
         return tau, done
     rho = acov[live] / var[live]

@@ -106,11 +106,23 @@ class Channel:
     def physical(self, raw: np.ndarray | float | None = None, zero: float = 0.0) -> np.ndarray:
         """Calibrated values in :attr:`unit` (of ``raw``, default the channel's values)."""
         raw = self.values if raw is None else raw
-        return self.sign * (self.scale * (np.asarray(raw, dtype=float) - zero) + self.offset)
+        values = np.asarray(raw, dtype=float)
+        if values.ndim == 0 or values.size < 2:
+            return self.sign * (self.scale * (values - zero) + self.offset)
+        # sign (scale (raw - zero) + offset), the same operations in place: one new array
+        out = values - zero
+        out *= self.scale
+        out += self.offset
+        out *= self.sign
+        return out
 
     def si(self, raw: np.ndarray | float | None = None, zero: float = 0.0) -> np.ndarray:
         """Calibrated values in SI."""
-        return self.physical(raw, zero) * si_factor(self.unit)
+        values = self.physical(raw, zero)
+        if values.ndim and values.size > 1:
+            values *= si_factor(self.unit)
+            return values
+        return values * si_factor(self.unit)
 
     def si_difference(self, delta_raw: float) -> float:
         """A raw difference (e.g. a zero drift) in SI."""
