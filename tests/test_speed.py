@@ -400,3 +400,86 @@ def test_standard_error_coverage(n):
                    for x in (_ar1(n, phi, rng) for _ in range(trials)))
         # binomial: 0.95 +- 3 sd over 400 trials is 0.917 to 0.983
         assert 0.917 <= hits / trials <= 0.983, (n, phi, hits / trials)
+
+
+# --- the xlsx writer: openpyxl's workbook, without openpyxl ------------------------------------
+
+def _openpyxl_workbook(report) -> bytes:
+    """The xlsx writer as it was: openpyxl's object model, the zip rewritten with fixed dates."""
+    import datetime
+    import io
+    import re
+    import zipfile
+
+    from openpyxl import Workbook
+
+    from captive.report.writers import FIXED_DATE, _excel_value, _flatten, _sheet_name
+
+    wb = Workbook()
+    sheet = wb.active
+    used: set[str] = set()
+    sheet.title = _sheet_name("meta", used)
+    sheet.append(["key", "value"])
+    for key, value in _flatten(report.meta):
+        sheet.append([key, _excel_value(value)])
+    for note in report.notes:
+        sheet.append(["note", _excel_value(note)])
+    for name, table in report.tables.items():
+        ws = wb.create_sheet(_sheet_name(name, used))
+        ws.append([_excel_value(str(c)) for c in table.columns])
+        for row in table.itertuples(index=False, name=None):
+            ws.append([_excel_value(v) for v in row])
+    fixed = datetime.datetime(*FIXED_DATE)
+    wb.properties.created = wb.properties.modified = fixed
+    wb.properties.creator = "captive"
+    raw = io.BytesIO()
+    wb.save(raw)
+    stamp = fixed.strftime("%Y-%m-%dT%H:%M:%SZ").encode()
+    src = zipfile.ZipFile(io.BytesIO(raw.getvalue()))
+    out = io.BytesIO()
+    with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as dst:
+        for info in src.infolist():
+            content = src.read(info.filename)
+            if info.filename == "docProps/core.xml":
+                content = re.sub(rb"(<dcterms:(created|modified)[^>]*>)[^<]*(</dcterms:)",
+                                 rb"\g<1>" + stamp + rb"\g<3>", content)
+            entry = zipfile.ZipInfo(info.filename, date_time=FIXED_DATE)
+            entry.compress_type = zipfile.ZIP_DEFLATED
+            entry.external_attr = 0o600 << 16
+            dst.writestr(entry, content)
+    return out.getvalue()
+
+
+def test_xlsx_is_openpyxls_workbook_part_for_part(campaigns):
+    import dataclasses
+    import io
+    import zipfile
+
+    import pandas as pd
+    from openpyxl import load_workbook
+
+    from captive.analysis import analyse
+    from captive.report import campaign_report
+    from captive.report.writers import render
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        report = campaign_report(analyse(campaigns("H-full")))
+    awkward = ["a<b>&c\"d'e", " lead", "trail ", "line\nbreak", "tab\tx", "cr\rx", " ",
+               "\u00e9\u2028", "=1+1", "bell\x07", "", "x" * 40000, "caf\udce9"]
+    table = pd.DataFrame({"text": awkward, "number": np.arange(len(awkward)) * 0.1 - 0.3,
+                          "flag": [True, False] * 6 + [True]})
+    table.loc[3, "number"] = np.nan
+    report = dataclasses.replace(report, tables={**report.tables, "awkward": table},
+                                 notes=report.notes + (" a note, with a comma ",))
+    new, old = render(report, "xlsx"), _openpyxl_workbook(report)
+    a, b = zipfile.ZipFile(io.BytesIO(new)), zipfile.ZipFile(io.BytesIO(old))
+    assert [i.filename for i in a.infolist()] == [i.filename for i in b.infolist()]
+    for name in a.namelist():
+        if name != "docProps/app.xml":           # the application: captive, not openpyxl
+            assert a.read(name) == b.read(name), name
+    assert b"<Application>captive" in a.read("docProps/app.xml")
+    book = load_workbook(io.BytesIO(new))
+    assert book.sheetnames[0] == "meta" and book.sheetnames[-1] == "awkward"
+    cells = [row[0] for row in book["awkward"].iter_rows(min_row=2, values_only=True)]
+    assert cells[0] == awkward[0] and cells[8] == "'=1+1" and cells[9] == "bell\\x07"

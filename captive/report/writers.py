@@ -14,7 +14,6 @@ import io
 import json
 import math
 import re
-import zipfile
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -63,6 +62,50 @@ def _fmt(value: Any) -> str:
     if isinstance(value, list | tuple):
         return ", ".join(_fmt(v) for v in value)
     return str(value)
+
+
+def _fmt_column(values: Any, kind: str) -> list[str]:
+    """:func:`_fmt` of each value of a plain table's column, as the DataFrame would hold it
+    (a float column's numbers as floats, its None as NaN)."""
+    if isinstance(values, np.ndarray):
+        values = values.tolist()
+    if kind == "f":
+        return ["" if v is None or v != v else f"{float(v):.6g}" for v in values]
+    if kind in "iu":
+        return [str(int(v)) for v in values]
+    if kind == "b":
+        return ["yes" if v else "no" for v in values]
+    return [_fmt(v) for v in values]
+
+
+def _text_tables(report: Report) -> Iterable[tuple[str, list[str], list[bool], list[list[str]]]]:
+    """Each table as ``(name, column names, numeric?, columns of cell texts)`` (:func:`_fmt`):
+    from the plain tables, without making DataFrames."""
+    for name, table in plain_tables(report.tables).items():
+        if table.columns is None:                  # a DataFrame given as it is
+            frame = table.frame()
+            names = [str(c) for c in frame.columns]
+            numeric = [pd.api.types.is_numeric_dtype(frame[c]) for c in frame.columns]
+            rows = list(frame.itertuples(index=False, name=None))
+            cells = [[_fmt(row[j]) for row in rows] for j in range(len(names))]
+        else:
+            names = table.names
+            kinds = [table.kinds[n] for n in names]
+            numeric = [k in "biufc" for k in kinds]
+            cells = [_fmt_column(table.columns[n], k) for n, k in zip(names, kinds,
+                                                                       strict=True)]
+        yield name, names, numeric, cells
+
+
+def _escaped(cells: list[str], escape: Callable[[str], str], memo: dict[str, str]) -> list[str]:
+    """Each cell text escaped (each distinct text once)."""
+    out = []
+    for text in cells:
+        done = memo.get(text)
+        if done is None:
+            done = memo[text] = escape(text)
+        out.append(done)
+    return out
 
 
 def _flatten(meta: Mapping[str, Any], prefix: str = "") -> Iterable[tuple[str, Any]]:
@@ -331,22 +374,25 @@ def _md_cell(value: Any) -> str:
     return _MD_RE.sub(lambda m: _MD_ESCAPES[m.group()], _fmt(value))
 
 
-def _md_table(table: pd.DataFrame) -> str:
-    if table.empty:
-        return "_(none)_\n"
-    head = "| " + " | ".join(_md_cell(c) for c in table.columns) + " |"
-    rule = "|" + "|".join("---" for _ in table.columns) + "|"
-    body = ["| " + " | ".join(_md_cell(v) for v in row) + " |"
-            for row in table.itertuples(index=False, name=None)]
-    return "\n".join([head, rule, *body]) + "\n"
+def _md_text(text: str) -> str:
+    return _MD_RE.sub(lambda m: _MD_ESCAPES[m.group()], text)
 
 
 def render_markdown(report: Report) -> bytes:
     out = [f"# {_md_cell(report.title)}\n"]
     out += [f"- **{_md_cell(k)}**: {_md_cell(v)}" for k, v in _flatten(report.meta)]
     out.append("")
-    for name, table in report.tables.items():
-        out += [f"## {name.replace('_', ' ').capitalize()}\n", _md_table(table)]
+    memo: dict[str, str] = {}
+    for name, names, _numeric, cells in _text_tables(report):
+        out.append(f"## {name.replace('_', ' ').capitalize()}\n")
+        if not names or not cells[0]:
+            out.append("_(none)_\n")
+            continue
+        head = "| " + " | ".join(_md_cell(c) for c in names) + " |"
+        rule = "|" + "|".join("---" for _ in names) + "|"
+        columns = [_escaped(col, _md_text, memo) for col in cells]
+        body = ["| " + " | ".join(row) + " |" for row in zip(*columns, strict=True)]
+        out.append("\n".join([head, rule, *body]) + "\n")
     if report.notes:
         out += ["## Notes\n"] + [f"- {_md_cell(n)}" for n in report.notes] + [""]
     return _encode("\n".join(out).rstrip() + "\n")
@@ -364,18 +410,8 @@ def _e(value: Any) -> str:
     return html.escape(_fmt(value), quote=True)
 
 
-def _html_table(table: pd.DataFrame) -> str:
-    if table.empty:
-        return "<p><em>(none)</em></p>"
-    numeric = [pd.api.types.is_numeric_dtype(table[c]) for c in table.columns]
-    head = "".join(f'<th class="{"" if n else "t"}">{_e(c)}</th>'
-                   for c, n in zip(table.columns, numeric, strict=True))
-    rows = []
-    for row in table.itertuples(index=False, name=None):
-        cells = "".join(f'<td class="{"" if n else "t"}">{_e(v)}</td>'
-                        for v, n in zip(row, numeric, strict=True))
-        rows.append(f"<tr>{cells}</tr>")
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
+def _html_text(text: str) -> str:
+    return html.escape(text, quote=True)
 
 
 def render_html(report: Report) -> bytes:
@@ -389,8 +425,18 @@ def render_html(report: Report) -> bytes:
         data = base64.b64encode(png).decode("ascii")
         parts.append(f'<figure><img alt="{_e(caption)}" src="data:image/png;base64,{data}"/>'
                      f"<figcaption>{_e(caption)}</figcaption></figure>")
-    for name, table in report.tables.items():
-        parts += [f"<h2>{_e(name.replace('_', ' ').capitalize())}</h2>", _html_table(table)]
+    memo: dict[str, str] = {}
+    for name, names, numeric, cells in _text_tables(report):
+        parts.append(f"<h2>{_e(name.replace('_', ' ').capitalize())}</h2>")
+        if not names or not cells[0]:
+            parts.append("<p><em>(none)</em></p>")
+            continue
+        classes = ['class=""' if n else 'class="t"' for n in numeric]
+        head = "".join(f"<th {k}>{_e(c)}</th>" for c, k in zip(names, classes, strict=True))
+        columns = [[f"<td {k}>{t}</td>" for t in _escaped(col, _html_text, memo)]
+                   for k, col in zip(classes, cells, strict=True)]
+        rows = "".join("<tr>" + "".join(row) + "</tr>" for row in zip(*columns, strict=True))
+        parts.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
     if report.notes:
         parts.append("<h2>Notes</h2><ul>" + "".join(f"<li>{_e(n)}</li>" for n in report.notes)
                      + "</ul>")
@@ -410,23 +456,27 @@ def _tex(value: Any) -> str:
     return _TEX_RE.sub(lambda m: _TEX[m.group()], _fmt(value))
 
 
+def _tex_text(text: str) -> str:
+    return _TEX_RE.sub(lambda m: _TEX[m.group()], text)
+
+
 def render_latex(report: Report) -> bytes:
     """LaTeX tables (booktabs), to ``\\input`` into a document."""
     out = [f"\\section*{{{_tex(report.title)}}}",
            "\\begin{description}"]
     out += [f"  \\item[{_tex(k)}] {_tex(v)}" for k, v in _flatten(report.meta)]
     out.append("\\end{description}")
-    for name, table in report.tables.items():
-        if table.empty:
+    memo: dict[str, str] = {}
+    for name, names, numeric, cells in _text_tables(report):
+        if not names or not cells[0]:
             continue
-        align = "".join("r" if pd.api.types.is_numeric_dtype(table[c]) else "l"
-                        for c in table.columns)
+        align = "".join("r" if n else "l" for n in numeric)
         out += ["\\begin{table}[htbp]\\centering\\small",
                 f"\\caption{{{_tex(name.replace('_', ' ').capitalize())}}}",
                 f"\\begin{{tabular}}{{{align}}}", "\\toprule",
-                " & ".join(_tex(c) for c in table.columns) + " \\\\", "\\midrule"]
-        out += [" & ".join(_tex(v) for v in row) + " \\\\"
-                for row in table.itertuples(index=False, name=None)]
+                " & ".join(_tex(c) for c in names) + " \\\\", "\\midrule"]
+        columns = [_escaped(col, _tex_text, memo) for col in cells]
+        out += [" & ".join(row) + " \\\\" for row in zip(*columns, strict=True)]
         out += ["\\bottomrule", "\\end{tabular}", "\\end{table}"]
     if report.notes:
         out += ["\\begin{itemize}"] + [f"  \\item {_tex(n)}" for n in report.notes]
@@ -454,7 +504,7 @@ def _excel_value(value: Any) -> Any:
     if isinstance(value, list):
         value = ", ".join(str(v) for v in value)
     if isinstance(value, str):
-        from openpyxl.cell.cell import ILLEGAL_CHARACTERS_RE
+        from .xlsx import ILLEGAL_CHARACTERS_RE
 
         value = ILLEGAL_CHARACTERS_RE.sub(lambda m: f"\\x{ord(m.group()):02x}",
                                           _encode(value).decode("utf-8"))
@@ -465,50 +515,30 @@ def _excel_value(value: Any) -> Any:
 
 
 def render_xlsx(report: Report) -> bytes:
-    """A workbook, one sheet per table plus ``meta``; reproducible (fixed dates)."""
-    import datetime
+    """A workbook, one sheet per table plus ``meta``; reproducible (fixed dates).
 
-    from openpyxl import Workbook
+    Written by :mod:`captive.report.xlsx` from the plain tables (the workbook openpyxl wrote,
+    part for part, in a small part of the time).
+    """
+    from .xlsx import write_workbook
 
-    wb = Workbook()
-    sheet = wb.active
     used: set[str] = set()
-    sheet.title = _sheet_name("meta", used)
-    sheet.append(["key", "value"])
-    for key, value in _flatten(report.meta):
-        sheet.append([key, _excel_value(value)])
-    for note in report.notes:
-        sheet.append(["note", _excel_value(note)])
-    for name, table in report.tables.items():
-        ws = wb.create_sheet(_sheet_name(name, used))
-        ws.append([_excel_value(str(c)) for c in table.columns])
-        for row in table.itertuples(index=False, name=None):
-            ws.append([_excel_value(v) for v in row])
-    fixed = datetime.datetime(*FIXED_DATE)
-    wb.properties.created = fixed
-    wb.properties.modified = fixed
-    wb.properties.creator = "captive"
-    raw = io.BytesIO()
-    wb.save(raw)
-    return _normalise_zip(raw.getvalue(), fixed)
+    meta_rows: list[list[Any]] = [["key", "value"]]
+    meta_rows += [[key, _excel_value(value)] for key, value in _flatten(report.meta)]
+    meta_rows += [["note", _excel_value(note)] for note in report.notes]
+    sheets = [(_sheet_name("meta", used), meta_rows)]
+    for name, table in plain_tables(report.tables).items():
+        rows = [[_excel_value(str(c)) for c in table.names]]
+        columns = [[_excel_value(v) for v in col] for col in table.plain()]
+        rows += [list(row) for row in zip(*columns, strict=True)]
+        sheets.append((_sheet_name(name, used), rows))
+    stamp = "{:04d}-{:02d}-{:02d}T{:02d}:{:02d}:{:02d}Z".format(*FIXED_DATE)
+    return write_workbook(sheets, creator="captive", application=XLSX_APPLICATION,
+                          stamp=stamp, date_time=FIXED_DATE)
 
 
-def _normalise_zip(data: bytes, fixed: Any) -> bytes:
-    """Rewrite a zip with fixed entry dates and fixed document timestamps."""
-    stamp = fixed.strftime("%Y-%m-%dT%H:%M:%SZ")
-    src = zipfile.ZipFile(io.BytesIO(data))
-    out = io.BytesIO()
-    with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as dst:
-        for info in src.infolist():
-            content = src.read(info.filename)
-            if info.filename == "docProps/core.xml":
-                content = re.sub(rb"(<dcterms:(created|modified)[^>]*>)[^<]*(</dcterms:)",
-                                 rb"\g<1>" + stamp.encode() + rb"\g<3>", content)
-            entry = zipfile.ZipInfo(info.filename, date_time=FIXED_DATE)
-            entry.compress_type = zipfile.ZIP_DEFLATED
-            entry.external_attr = 0o600 << 16
-            dst.writestr(entry, content)
-    return out.getvalue()
+#: The application the workbooks name (docProps/app.xml).
+XLSX_APPLICATION = f"captive {__import__('captive').__version__}"
 
 
 FORMATS: dict[str, tuple[str, Callable[[Report], bytes]]] = {
