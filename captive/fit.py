@@ -1028,8 +1028,9 @@ def _fit_stages(method: str, X: np.ndarray, y: np.ndarray, w: np.ndarray,
         except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
             raise FitError(f"{campaign}: equation {equation}: the {method.upper()} fit failed "
                            f"({type(exc).__name__}: {exc})") from None
+        # (the weights may be ``w`` itself: read, never written, they are shared)
         return _Solved(params=np.array(res.params, dtype=float), cov=np.array(res.cov),
-                       df=np.full(p, res.df_resid), weights=np.array(res.weights, dtype=float),
+                       df=np.full(p, res.df_resid), weights=np.asarray(res.weights, dtype=float),
                        sigma=res.sigma)
     params = np.zeros(p)
     cov = np.zeros((p, p))
