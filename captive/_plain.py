@@ -16,11 +16,14 @@ from __future__ import annotations
 import json
 import math
 import os
+import sys
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["UNDEFINED_KEY", "column_values", "display_text", "dumps", "plain_with_notes",
            "records", "scalar", "to_plain"]
@@ -63,7 +66,7 @@ def to_plain(value: Any) -> Any:
     if isinstance(value, np.ndarray):
         return [to_plain(v) for v in value.tolist()]
     value = scalar(value)
-    if value is pd.NA or value is pd.NaT:
+    if _is_missing(value):
         return None
     if isinstance(value, float) and not np.isfinite(value):
         return None
@@ -81,6 +84,12 @@ def column_values(column: pd.Series) -> list[Any]:
     if all(type(v) is str for v in values):
         return values
     return [to_plain(v) for v in values]
+
+
+def _is_missing(value: Any) -> bool:
+    """pandas' NA or NaT (which only exist once pandas is imported: not imported for them)."""
+    pd = sys.modules.get("pandas")
+    return pd is not None and (value is pd.NA or value is pd.NaT)
 
 
 def _why(path: str, value: float) -> str:
@@ -108,7 +117,7 @@ def plain_with_notes(value: Any, path: str = "") -> tuple[Any, dict[str, str]]:
             return [walk(x, f"{where}.{i}") for i, x in enumerate(v)]
         if isinstance(v, np.generic):
             v = v.item()
-        if v is pd.NA or v is pd.NaT:
+        if _is_missing(v):
             notes[where] = "missing"
             return None
         if isinstance(v, float) and not math.isfinite(v):

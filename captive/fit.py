@@ -52,9 +52,9 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-import statsmodels.api as sm
-from scipy import stats
 
+from ._distributions import norm_ppf, t_ppf
+from ._lazy import Deferred, data_of, defer_fields, deferred
 from ._lsq import EquationProblem, loo_residuals
 from ._plain import UNDEFINED_KEY, plain_with_notes, to_plain
 from ._repr import Brief
@@ -72,12 +72,27 @@ RESPONSE = {"X": "X_prime", "Y": "Y_prime", "N": "N_prime"}
 SE_COLUMN = {"X": "X_se", "Y": "Y_se", "N": "N_se"}
 METHODS = ("ols", "wls", "rlm")
 UNDETERMINED = ("drop", "raise")
-ROBUST_NORMS = {
-    "huber": sm.robust.norms.HuberT,
-    "tukey": sm.robust.norms.TukeyBiweight,
-    "hampel": sm.robust.norms.Hampel,
-    "andrews": sm.robust.norms.AndrewWave,
-}
+
+
+class _RobustNorms(Mapping[str, Any]):
+    """``{name: statsmodels norm class}``, statsmodels imported when a norm is first needed."""
+
+    _CLASSES = {"huber": "HuberT", "tukey": "TukeyBiweight", "hampel": "Hampel",
+                "andrews": "AndrewWave"}
+
+    def __getitem__(self, name: str) -> Any:
+        from statsmodels.robust import norms
+
+        return getattr(norms, self._CLASSES[name])
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._CLASSES)
+
+    def __len__(self) -> int:
+        return len(self._CLASSES)
+
+
+ROBUST_NORMS: Mapping[str, Any] = _RobustNorms()
 _RANK_TOLERANCE = 1e-9        # singular value / largest, columns scaled to unit norm
 _FULL_WEIGHT = 1.0 - 1e-9     # a robust weight below this means the run was down-weighted
 _PARTICULARS_RTOL = 1e-9      # particulars equal within this: the same ship and condition
@@ -195,7 +210,7 @@ class FitResult(Brief):
     def fits_yaw_rate(self) -> bool:
         """Whether the result has any r' term (estimated or fixed): it can predict at r' != 0."""
         return not self._left_out_r() and any(
-            self.form.term(str(n)).r_order > 0 for n in self.coefficients.index
+            self.form.term(str(n)).r_order > 0 for n in _coefficient_data(self)["name"]
             if str(n) in self.form.names)
 
     @property
@@ -295,6 +310,9 @@ class FitResult(Brief):
                            f"({', '.join(self._left_out_r())}: no RAT runs), so it cannot "
                            "predict at r' != 0")
         out: dict[str, np.ndarray] = {"beta": b, "r_prime": r}
+        if interval is None:
+            out.update(_predicted(self, b, r))
+            return pd.DataFrame(out)
         values = self.params
         for eq in self.diagnostics.index:
             total = np.zeros(b.size)
@@ -303,8 +321,6 @@ class FitResult(Brief):
                     total += values[term.name] * term.column(b, r)
             col = RESPONSE[eq]
             out[col] = total
-            if interval is None:
-                continue
             cov = self.covariance.get(eq)
             if cov is not None and cov.shape[0]:
                 Xe = design_matrix([form.term(n) for n in cov.index], b, r)
@@ -322,15 +338,16 @@ class FitResult(Brief):
         """The r' terms left out when the fit kept none at all (an OTT-only fit)."""
         form = self.form
         with_r = [t.name for t in form.terms if t.r_order > 0]
-        kept = [n for n in with_r if n in self.coefficients.index]
+        fitted = set(_coefficient_data(self)["name"])
+        kept = [n for n in with_r if n in fitted]
         return [] if kept or not with_r else [n for n in with_r if n in self.omitted]
 
     def _quantile(self, eq: str, alpha: float) -> float:
         if self.method.startswith("rlm"):
-            return float(stats.norm.ppf(1 - alpha / 2))
+            return float(norm_ppf(1 - alpha / 2))
         df = float(self.diagnostics.at[eq, "df_resid"]) if "df_resid" in self.diagnostics \
             else np.inf
-        return float(stats.t.ppf(1 - alpha / 2, df))
+        return float(t_ppf(1 - alpha / 2, df))
 
     def to_dict(self) -> dict[str, Any]:
         """Plain values (``json.dumps(..., allow_nan=False)`` works on it).
@@ -423,6 +440,75 @@ class FitResult(Brief):
         return self.summary().as_html()
 
 
+# The tables of a fit are made on first access (most readers of a batch never read them):
+# ``fit`` gives them as Deferred; results made elsewhere (converted, PMM) give the tables.
+defer_fields(FitResult, ("coefficients", "diagnostics", "covariance", "residuals"))
+
+
+def _coefficient_data(result: FitResult) -> dict[str, list[Any]]:
+    """The coefficient table as columns of plain values (``name, value, stderr, ci_low,
+    ci_high, equation, fixed, stage, vif``), without making the DataFrame when the fit has
+    not made it yet."""
+    data = data_of(result, "coefficients")
+    if data is not None:
+        return data
+    table = result.coefficients
+    out: dict[str, list[Any]] = {"name": [str(n) for n in table.index]}
+    for column in table.columns:
+        out[str(column)] = table[column].tolist()
+    if "fixed" not in out:
+        out["fixed"] = [False] * len(table)
+    return out
+
+
+def _diagnostic_data(result: FitResult) -> dict[str, dict[str, Any]]:
+    """``{equation: {diagnostic: value}}`` without making the diagnostics table."""
+    diags = data_of(result, "diagnostics")
+    if diags is not None:
+        return diags
+    return {str(eq): dict(row.items()) for eq, row in result.diagnostics.iterrows()}
+
+
+def _covariance_data(result: FitResult) -> dict[str, tuple[list[str], np.ndarray]]:
+    """``{equation: (names, covariance matrix)}`` without making the covariance tables."""
+    covs = data_of(result, "covariance")
+    if covs is not None:
+        return covs
+    return {eq: ([str(n) for n in c.index], c.to_numpy()) for eq, c in result.covariance.items()}
+
+
+def _residual_data(result: FitResult) -> dict[str, np.ndarray] | None:
+    """The residual columns (``<eq>_resid, <eq>_loo, <eq>_weight``), or None without runs."""
+    raw = result.__dict__.get("residuals")
+    if raw is None:
+        return None
+    data = data_of(result, "residuals")
+    if data is not None:
+        return data
+    table = result.residuals
+    assert table is not None
+    return {str(c): table[c].to_numpy() for c in table.columns}
+
+
+def _predicted(result: FitResult, beta: np.ndarray, r_prime: np.ndarray
+               ) -> dict[str, np.ndarray]:
+    """``{X_prime, Y_prime, N_prime}`` as fitted (:meth:`FitResult.predict` without bands),
+    from the fit's plain columns: no table made."""
+    data = _coefficient_data(result)
+    values = dict(zip(data["name"], data["value"], strict=True))
+    diags = data_of(result, "diagnostics")
+    equations = list(diags) if diags is not None else list(result.diagnostics.index)
+    form = result.form
+    out: dict[str, np.ndarray] = {}
+    for eq in equations:
+        total = np.zeros(beta.size)
+        for term in form.equation_terms(eq):
+            if term.name in values:
+                total += values[term.name] * term.column(beta, r_prime)
+        out[RESPONSE[eq]] = total
+    return out
+
+
 def _fmt(value: Any, spec: str) -> str:
     try:
         v = float(value)
@@ -478,6 +564,8 @@ def _statsmodels_of(result: FitResult, equation: str) -> Any:
         names = [problem.names[j] for j in cols]
         exog = pd.DataFrame(X, index=index[rows], columns=names)
         endog = pd.Series(y, index=index[rows], name=RESPONSE[equation])
+        import statsmodels.api as sm
+
         if result.method == "wls":
             res = sm.WLS(endog, exog, weights=base[rows]).fit()
         elif result.method == "rlm":
@@ -498,6 +586,16 @@ def design_matrix(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray) 
     if not terms:
         return np.empty((np.broadcast(beta, r_prime).size, 0))
     return np.column_stack([t.column(beta, r_prime) for t in terms])
+
+
+def _design(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray,
+            columns: Mapping[str, np.ndarray] | None = None) -> np.ndarray:
+    """:func:`design_matrix`, from ``columns`` (each term's column at these runs) if given."""
+    if columns is None:
+        return design_matrix(terms, beta, r_prime)
+    if not terms:
+        return np.empty((beta.size, 0))
+    return np.column_stack([columns[t.name] for t in terms])
 
 
 def _matrix_arrays(beta: Any, r_prime: Any, degrees: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -574,12 +672,19 @@ def determinable_terms(model: str | ModelForm, beta: Any, r_prime: Any,
     form = get_model(model)
     names = list(terms) if terms is not None else list(form.names)
     beta, r_prime = _matrix_arrays(beta, r_prime, degrees)
+    return _determinable_terms(form, beta, r_prime, names)
+
+
+def _determinable_terms(form: ModelForm, beta: np.ndarray, r_prime: np.ndarray,
+                        names: Sequence[str], columns: Mapping[str, np.ndarray] | None = None
+                        ) -> tuple[list[str], dict[str, str], dict[str, str]]:
+    """:func:`determinable_terms` of float arrays, with the terms' columns if at hand."""
     kept: list[str] = []
     reasons: dict[str, str] = {}
     advice: dict[str, str] = {}
     for eq in form.equations:
         eq_terms = [form.term(n) for n in names if form.term(n).equation == eq]
-        k, why, add = _determinable(eq_terms, beta, r_prime)
+        k, why, add = _determinable(eq_terms, beta, r_prime, columns)
         kept += k
         reasons |= why
         advice |= add
@@ -640,13 +745,14 @@ def _zero_reason(term: Term, beta: np.ndarray, r_prime: np.ndarray) -> tuple[str
         "runs where its regressor is not zero"
 
 
-def _determinable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray
+def _determinable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray,
+                  columns: Mapping[str, np.ndarray] | None = None
                   ) -> tuple[list[str], dict[str, str], dict[str, str]]:
     if not terms:
         return [], {}, {}
-    if not _unidentifiable(terms, beta, r_prime):
+    X = _design(terms, beta, r_prime, columns)
+    if not _unidentifiable(terms, beta, r_prime, X):
         return [t.name for t in terms], {}, {}
-    X = design_matrix(terms, beta, r_prime)
     norms = np.linalg.norm(X, axis=0)
     reasons: dict[str, str] = {}
     advice: dict[str, str] = {}
@@ -679,9 +785,10 @@ def _determinable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray
     return [terms[j].name for j in sorted(kept)], reasons, advice
 
 
-def _unidentifiable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray
-                    ) -> dict[str, str]:
-    X = design_matrix(terms, beta, r_prime)
+def _unidentifiable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray,
+                    X: np.ndarray | None = None) -> dict[str, str]:
+    if X is None:
+        X = design_matrix(terms, beta, r_prime)
     problems: dict[str, str] = {}
     norms = np.linalg.norm(X, axis=0)
     for term, norm in zip(terms, norms, strict=True):
@@ -698,6 +805,12 @@ def _unidentifiable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray
     keep = [j for j, t in enumerate(terms) if t.name not in problems]
     if keep:
         scaled = X[:, keep] / norms[keep]
+        if scaled.shape[0] >= scaled.shape[1]:
+            # the singular values alone first: V (and the U that comes with it, the size of
+            # the design) only when some are small enough to make a null space
+            s = np.linalg.svd(scaled, compute_uv=False)
+            if s.min() > 10 * _RANK_TOLERANCE * max(s.max(), 1e-300):
+                return problems
         # the full V is needed only when there are fewer runs than terms (the U it would also
         # build costs milliseconds at 100 runs)
         _, s, vt = np.linalg.svd(scaled, full_matrices=scaled.shape[0] < scaled.shape[1])
@@ -823,7 +936,11 @@ def variance_inflation(X: np.ndarray) -> np.ndarray:
     stds = X.std(axis=0)
     safe = stds > 1e-10
     Z = X.copy()
-    Z[:, safe] = (X[:, safe] - X[:, safe].mean(axis=0)) / stds[safe]
+    centred = X[:, safe]                 # (the same arithmetic in place: one copy, not four)
+    centred -= centred.mean(axis=0)
+    centred /= stds[safe]
+    Z[:, safe] = centred
+    del centred
     G = Z.T @ Z
     diag = np.diag(G)
     out = np.empty(p)
@@ -888,6 +1005,8 @@ def _least_squares(y: np.ndarray, X: np.ndarray, w: np.ndarray) -> _Stage:
 def _solve(method: str, y: np.ndarray, X: np.ndarray, w: np.ndarray, norm: Any) -> _Stage:
     if method in ("ols", "wls"):
         return _least_squares(y, X, w)
+    import statsmodels.api as sm
+
     res = sm.RLM(y, X, M=norm()).fit()
     weights = np.asarray(res.weights, dtype=float)
     if weights.ndim == 0:
@@ -901,6 +1020,20 @@ def _fit_stages(method: str, X: np.ndarray, y: np.ndarray, w: np.ndarray,
                 stages: Sequence[tuple[np.ndarray, np.ndarray]], norm: Any,
                 equation: str, campaign: str) -> _Solved:
     n, p = X.shape
+    if len(stages) == 1 and len(stages[0][0]) == p and bool(np.all(stages[0][1])):
+        # a joint fit of every term to every run: no selection to make
+        if n <= p:
+            raise FitError(f"{campaign}: equation {equation} has {p} terms to fit to {n} "
+                           "runs; need more runs than terms to estimate the uncertainty")
+        try:
+            res = _solve(method, y, X, w, norm)
+        except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
+            raise FitError(f"{campaign}: equation {equation}: the {method.upper()} fit failed "
+                           f"({type(exc).__name__}: {exc})") from None
+        # (the weights may be ``w`` itself: read, never written, they are shared)
+        return _Solved(params=np.array(res.params, dtype=float), cov=np.array(res.cov),
+                       df=np.full(p, res.df_resid), weights=np.asarray(res.weights, dtype=float),
+                       sigma=res.sigma)
     params = np.zeros(p)
     cov = np.zeros((p, p))
     df = np.zeros(p)
@@ -948,7 +1081,9 @@ def _fit_stages(method: str, X: np.ndarray, y: np.ndarray, w: np.ndarray,
         resid = y - X @ params
         dof = max(int(used.sum()) - p, 1)
         if method == "rlm":
-            sigma = float(sm.robust.scale.mad(resid[used]))
+            from statsmodels.robust.scale import mad
+
+            sigma = float(mad(resid[used]))
         else:
             sigma = float(np.sqrt(np.sum(final_w[used] * resid[used] ** 2) / dof))
     return _Solved(params=params, cov=cov, df=df, weights=final_w, sigma=sigma)
@@ -963,26 +1098,56 @@ class _EquationArrays:
 def _fit_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str, float],
                    arrays: Mapping[str, _EquationArrays], beta: np.ndarray,
                    r_prime: np.ndarray, *, method: str, staged: bool, robust_norm: str | None,
-                   alpha: float, campaign: str, run_ids: pd.Index) -> tuple[
+                   alpha: float, campaign: str, run_ids: Any) -> tuple[
                        list[dict[str, Any]], dict[str, dict[str, Any]], dict[str, pd.DataFrame],
                        dict[str, EquationProblem], dict[str, dict[str, float]],
                        dict[str, np.ndarray]]:
     """Solve every equation: coefficient rows, diagnostics, covariances, problems, residuals."""
-    norm = ROBUST_NORMS.get(robust_norm or "huber")
+    coef_rows, diags, covs, problems, down, resid_cols = _solve_equations(
+        form, chosen, fixed, arrays, beta, r_prime, method=method, staged=staged,
+        robust_norm=robust_norm, alpha=alpha, campaign=campaign, run_ids=run_ids)
+    return coef_rows, diags, _covariance_frames(covs), problems, down, resid_cols
+
+
+def _covariance_frames(covs: Mapping[str, tuple[list[str], np.ndarray]]
+                       ) -> dict[str, pd.DataFrame]:
+    return {eq: pd.DataFrame(cov, index=names, columns=names)
+            for eq, (names, cov) in covs.items()}
+
+
+def _solve_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str, float],
+                     arrays: Mapping[str, _EquationArrays], beta: np.ndarray,
+                     r_prime: np.ndarray, *, method: str, staged: bool,
+                     robust_norm: str | None, alpha: float, campaign: str, run_ids: Any,
+                     columns: dict[str, np.ndarray] | None = None
+                     ) -> tuple[list[dict[str, Any]], dict[str, dict[str, Any]],
+                                dict[str, tuple[list[str], np.ndarray]],
+                                dict[str, EquationProblem], dict[str, dict[str, float]],
+                                dict[str, np.ndarray]]:
+    """:func:`_fit_equations` with each covariance as ``(names, matrix)``; ``run_ids`` (the
+    run ids, for RLM's down-weighted runs) may be a callable that gives them; ``columns``:
+    each term's regressor at the runs, if made already."""
+    norm = ROBUST_NORMS[robust_norm or "huber"] if method == "rlm" else None
     is_ott = r_prime == 0
     rows_all = np.ones(beta.size, dtype=bool)
     coef_rows: list[dict[str, Any]] = []
     diags: dict[str, dict[str, Any]] = {}
-    covs: dict[str, pd.DataFrame] = {}
+    covs: dict[str, tuple[list[str], np.ndarray]] = {}
     problems_out: dict[str, EquationProblem] = {}
     down: dict[str, dict[str, float]] = {}
     resid_cols: dict[str, np.ndarray] = {}
-    for eq, arr in arrays.items():
+    designs = {}
+    for eq in arrays:
         est = [form.term(n) for n in chosen if form.term(n).equation == eq]
         fix = [t for t in form.equation_terms(eq) if t.name in fixed]
-        X = design_matrix(est, beta, r_prime)
+        designs[eq] = (est, fix, _design(est, beta, r_prime, columns),
+                       _design(fix, beta, r_prime, columns) if fix else None)
+    if columns is not None:
+        columns.clear()          # made for this fit: the designs hold what is needed of them
+    for eq, arr in arrays.items():
+        est, fix, X, X_fix = designs.pop(eq)
         y_obs = arr.y_obs
-        offset = (design_matrix(fix, beta, r_prime) @ np.array([fixed[t.name] for t in fix])
+        offset = (X_fix @ np.array([fixed[t.name] for t in fix])
                   if fix else np.zeros(beta.size))
         y = y_obs - offset
         w_abs = arr.weights
@@ -1005,6 +1170,7 @@ def _fit_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str, f
             if len(cols) or not p:
                 used |= rows
         n_used = int(used.sum())
+        every = n_used == beta.size              # every run in the fit: no selection to make
         resid = y - X @ solved.params
         problem = EquationProblem(equation=eq, names=tuple(t.name for t in est), X=X, y=y,
                                   weights=solved.weights, stages=tuple(stages),
@@ -1015,11 +1181,12 @@ def _fit_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str, f
         resid_cols[f"{eq}_loo"] = loo
         resid_cols[f"{eq}_weight"] = solved.weights
 
-        q = stats.norm.ppf(1 - alpha / 2) if method == "rlm" else stats.t.ppf(
-            1 - alpha / 2, solved.df)
+        q = norm_ppf(1 - alpha / 2) if method == "rlm" else t_ppf(1 - alpha / 2, solved.df)
         se = np.sqrt(np.diag(solved.cov))
         vif = np.full(p, np.nan)
-        for cols, rows in stages:
+        if not staged and p:
+            vif[:] = variance_inflation(X)
+        for cols, rows in stages if staged else ():
             cols = np.asarray(cols, dtype=int)
             if cols.size:
                 vif[cols] = variance_inflation(X[np.ix_(np.asarray(rows, dtype=bool), cols)])
@@ -1040,12 +1207,12 @@ def _fit_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str, f
                                   "ci_low": np.nan, "ci_high": np.nan, "equation": eq,
                                   "fixed": True, "stage": 0, "vif": np.nan})
         names = [t.name for t in est]
-        covs[eq] = pd.DataFrame(solved.cov, index=names, columns=names)
+        covs[eq] = (names, solved.cov)
 
-        r_used = resid[used]
+        r_used = resid if every else resid[used]
         ss_res = float(np.sum(r_used**2))
-        y_used = y_obs[used]
-        wn = w[used]
+        y_used = y_obs if every else y_obs[used]
+        wn = w if every else w[used]
         if method == "wls":
             mean_w = float(np.sum(wn * y_used) / np.sum(wn))
             ss_tot = float(np.sum(wn * (y_used - mean_w) ** 2))
@@ -1061,8 +1228,9 @@ def _fit_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str, f
             llf = (-0.5 * n_used * (np.log(2 * np.pi) + np.log(ssr_w / n_used) + 1)
                    + 0.5 * float(np.sum(np.log(wn))))
             aic, bic = -2 * llf + 2 * p, -2 * llf + p * np.log(n_used)
-        loo_used = loo[used]
-        design = X[used] * (np.sqrt(wn)[:, None] if method == "wls" else 1.0)
+        loo_used = loo if every else loo[used]
+        design = X if every and method != "wls" else (
+            X[used] * (np.sqrt(wn)[:, None] if method == "wls" else 1.0))
         diags[eq] = {
             "n": n_used, "p": p, "df_resid": dof, "rmse": np.sqrt(ss_res / n_used),
             "sigma": solved.sigma,
@@ -1071,7 +1239,8 @@ def _fit_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str, f
             "condition_number_scaled": (_condition_number(design / np.linalg.norm(design,
                                                                                   axis=0))
                                         if p else 1.0),
-            "max_vif": float(np.nanmax(vif)) if p else np.nan,
+            "max_vif": (float(vif.max()) if not np.isnan(vif).any() else float(np.nanmax(vif)))
+            if p else np.nan,
             "aic": aic, "bic": bic,
             "loo_rmse": float(np.sqrt(np.mean(loo_used**2))),
             "chi2_reduced": (float(np.sum(w_abs[used] * r_used**2) / dof)
@@ -1079,14 +1248,51 @@ def _fit_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str, f
         if method == "rlm":
             low = solved.weights < _FULL_WEIGHT
             order = np.argsort(solved.weights[low], kind="stable")
-            ids = run_ids[low][order]
+            ids = (run_ids() if callable(run_ids) else run_ids)[low][order]
             down[eq] = {str(k): float(v) for k, v in zip(ids, solved.weights[low][order],
                                                          strict=True)}
     return coef_rows, diags, covs, problems_out, down, resid_cols
 
 
+_COEFFICIENT_COLUMNS = ("value", "stderr", "ci_low", "ci_high", "equation", "fixed", "stage",
+                        "vif")
+
+
+def _coefficient_columns(coef_rows: Sequence[Mapping[str, Any]]) -> dict[str, list[Any]]:
+    return {key: [row[key] for row in coef_rows] for key in ("name", *_COEFFICIENT_COLUMNS)}
+
+
+def _coefficient_frame(coef_rows: Sequence[Mapping[str, Any]]) -> pd.DataFrame:
+    """The coefficient table (the frame ``DataFrame(rows).set_index("name")`` gives, made
+    from columns: the same dtypes and values, in a sixth of the time)."""
+    columns = _coefficient_columns(coef_rows)
+    return pd.DataFrame({k: columns[k] for k in _COEFFICIENT_COLUMNS},
+                        index=pd.Index(columns["name"]))
+
+
+_INTEGER_DIAGNOSTICS = ("n", "p", "df_resid")
+
+
+def _diagnostic_frame(diags: Mapping[str, Mapping[str, Any]]) -> pd.DataFrame:
+    """The diagnostics table (``DataFrame.from_dict(diags, orient="index")`` with the counts
+    as integers, made from columns)."""
+    eqs = list(diags)
+    names = list(next(iter(diags.values()))) if diags else []
+    columns = {n: np.array([diags[eq][n] for eq in eqs],
+                           dtype=int if n in _INTEGER_DIAGNOSTICS else float) for n in names}
+    return pd.DataFrame(columns, index=pd.Index(eqs))
+
+
+def _residual_frame(campaign: Campaign, beta: np.ndarray, r_prime: np.ndarray,
+                    resid_cols: Mapping[str, np.ndarray]) -> pd.DataFrame:
+    runs = campaign.runs
+    columns = {"test": runs["test"].to_numpy(), "beta": beta, "r_prime": r_prime, **resid_cols}
+    return pd.DataFrame(columns, index=runs.index.astype(str))
+
+
 def _choose_terms(form: ModelForm, campaign: str, beta: np.ndarray, r_prime: np.ndarray,
-                  candidates: list[str], staged: bool, drop: bool
+                  candidates: list[str], staged: bool, drop: bool,
+                  columns: Mapping[str, np.ndarray] | None = None
                   ) -> tuple[list[str], dict[str, str], dict[str, str]]:
     """The terms to estimate; those left out with their reasons and the runs to add."""
     is_ott = r_prime == 0
@@ -1109,7 +1315,10 @@ def _choose_terms(form: ModelForm, campaign: str, beta: np.ndarray, r_prime: np.
     reasons: dict[str, str] = {}
     advice: dict[str, str] = {}
     for names, rows, label in parts:
-        k, why, add = determinable_terms(form, beta[rows], r_prime[rows], names)
+        if label:
+            k, why, add = determinable_terms(form, beta[rows], r_prime[rows], names)
+        else:                                   # every run: the columns made once serve
+            k, why, add = _determinable_terms(form, beta, r_prime, names, columns)
         kept += k
         if label:
             why = {n: f"{w} (staged fit: {label} runs only)" for n, w in why.items()}
@@ -1195,9 +1404,8 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
         if not np.isfinite(value):
             raise FitError(f"fixed coefficient {name} = {value!r} is not a finite number")
 
-    runs = campaign.runs
-    beta = runs["beta"].to_numpy(dtype=float)
-    r_prime = runs["r_prime"].to_numpy(dtype=float)
+    beta = np.asarray(campaign.column("beta"), dtype=float)
+    r_prime = np.asarray(campaign.column("r_prime"), dtype=float)
     is_ott = r_prime == 0
     omitted: dict[str, str] = {}
     if terms is None:
@@ -1215,8 +1423,10 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
         raise FitError(f"{campaign.name}: a staged fit needs both OTT runs (for the "
                        "pure-drift terms) and RAT runs (for the r' terms); this campaign has "
                        f"{int(is_ott.sum())} OTT and {int((~is_ott).sum())} RAT runs")
+    columns = {t.name: t.column(beta, r_prime) for t in form.terms}
     chosen, left_out, runs_to_add = _choose_terms(form, campaign.name, beta, r_prime,
-                                                  candidates, staged, undetermined == "drop")
+                                                  candidates, staged, undetermined == "drop",
+                                                  columns)
     for name, why in left_out.items():
         add = runs_to_add.get(name)
         omitted[name] = f"{why} (to determine it: {add})" if add else why
@@ -1224,22 +1434,21 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
 
     equations = [eq for eq in form.equations
                  if any(form.term(n).equation == eq for n in chosen + list(fixed))]
-    run_ids = runs.index.astype(str)
     notes: list[str] = []
     arrays: dict[str, _EquationArrays] = {}
     for eq in equations:
         if method == "wls":
             w_abs = standard_error_weights(campaign, eq)
         else:
-            w_abs = np.ones(len(runs))
-        arrays[eq] = _EquationArrays(y_obs=runs[RESPONSE[eq]].to_numpy(dtype=float),
-                                     weights=w_abs)
-    fitted = _fit_equations(form, chosen, fixed, arrays, beta, r_prime, method=method,
-                            staged=staged, robust_norm=robust_norm, alpha=alpha,
-                            campaign=campaign.name, run_ids=run_ids)
+            w_abs = np.ones(beta.size)
+        arrays[eq] = _EquationArrays(y_obs=np.asarray(campaign.column(RESPONSE[eq]),
+                                                      dtype=float), weights=w_abs)
+    fitted = _solve_equations(form, chosen, fixed, arrays, beta, r_prime, method=method,
+                              staged=staged, robust_norm=robust_norm, alpha=alpha,
+                              campaign=campaign.name,
+                              run_ids=lambda: campaign.runs.index.astype(str),
+                              columns=columns)
     coef_rows, diags, covs, problems_out, down, resid_cols = fitted
-    resid_cols = {"test": runs["test"].to_numpy(), "beta": beta, "r_prime": r_prime,
-                  **resid_cols}
     if not coef_rows:
         raise FitError(f"{campaign.name}: nothing to fit (no terms chosen)")
     if staged:
@@ -1255,20 +1464,20 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
         notes.append("left out as the test matrix cannot determine them: "
                      + ", ".join(left_out))
 
-    coefficients = pd.DataFrame(coef_rows).set_index("name").rename_axis(None)
-    coefficients = coefficients[["value", "stderr", "ci_low", "ci_high", "equation", "fixed",
-                                 "stage", "vif"]]
-    diagnostics = pd.DataFrame.from_dict(diags, orient="index")
-    for c in ("n", "p", "df_resid"):
-        diagnostics[c] = diagnostics[c].astype(int)
     conventions = Conventions(system="L*d", basis=form.basis,
                               inertia_removed=campaign.inertia_removed, added_mass="measured")
-    result = FitResult(campaign=campaign.name, model=form.name, coefficients=coefficients,
-                       diagnostics=diagnostics, conventions=conventions, omitted=omitted,
-                       n_runs=campaign.n_runs, method=method, alpha=alpha, covariance=covs,
+    result = FitResult(campaign=campaign.name, model=form.name,
+                       coefficients=Deferred(lambda: _coefficient_frame(coef_rows),
+                                              _coefficient_columns(coef_rows)),
+                       diagnostics=Deferred(lambda: _diagnostic_frame(diags), diags),
+                       conventions=conventions, omitted=omitted,
+                       n_runs=campaign.n_runs, method=method, alpha=alpha,
+                       covariance=deferred(lambda: _covariance_frames(covs), covs),
                        staged=bool(staged),
                        robust_norm=robust_norm if method == "rlm" else None,
-                       downweighted=down, residuals=pd.DataFrame(resid_cols, index=run_ids),
+                       downweighted=down,
+                       residuals=Deferred(lambda: _residual_frame(campaign, beta, r_prime,
+                                                                   resid_cols), resid_cols),
                        notes=tuple(notes), model_form=form, problems=problems_out,
                        runs_to_add={n: runs_to_add[n] for n in omitted if n in runs_to_add},
                        particulars=_particulars(campaign))

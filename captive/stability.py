@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ._table import Table
 from .campaign import Campaign
 from .fit import FitResult
 from .formulas import REGISTRY, Estimate, estimate_all, paper_linear_derivatives
@@ -96,13 +97,14 @@ def criterion_interval(result: FitResult, mass_prime: float | None,
         ``C, C_stderr, C_dof, C_low, C_high, p_stable``; NaN where C or its variance is not
         defined (no mass or x_G, or a fit without Y'_r, N'_r).
     """
-    from scipy import stats
-
+    from ._distributions import norm_cdf, norm_ppf, t_cdf, t_ppf
+    from .fit import _coefficient_data, _covariance_data, _diagnostic_data
     from .uncertainty import welch_satterthwaite
 
     nan = {"C": math.nan, "C_stderr": math.nan, "C_dof": math.nan, "C_low": math.nan,
            "C_high": math.nan, "p_stable": math.nan}
-    params = result.params.to_dict()
+    data = _coefficient_data(result)      # the fit's plain numbers: no DataFrame made
+    params = {str(n): float(v) for n, v in zip(data["name"], data["value"], strict=True)}
 
     def criterion(values: Mapping[str, float]) -> float:
         d = paper_linear_derivatives(result.form, values)
@@ -112,11 +114,13 @@ def criterion_interval(result: FitResult, mass_prime: float | None,
     c = criterion(params)
     if not math.isfinite(c):
         return nan
+    diagnostics = _diagnostic_data(result)
     parts, dofs = [], []
-    for eq, cov in result.covariance.items():
-        names = [n for n in cov.index if n in params]
-        if not names:
+    for eq, (cov_names, cov) in _covariance_data(result).items():
+        where = [i for i, n in enumerate(cov_names) if n in params]
+        if not where:
             continue
+        names = [cov_names[i] for i in where]
         grad = np.zeros(len(names))
         for j, name in enumerate(names):
             h = max(abs(params[name]) * 1e-3, 1e-6)
@@ -124,17 +128,18 @@ def criterion_interval(result: FitResult, mass_prime: float | None,
             up[name] += h
             down[name] -= h
             grad[j] = (criterion(up) - criterion(down)) / (2 * h)
-        var = float(grad @ cov.loc[names, names].to_numpy() @ grad)
+        sub = np.asarray(cov, dtype=float)[np.ix_(where, where)]
+        var = float(grad @ sub @ grad)
         if var > 0:
             parts.append(math.sqrt(var))
-            dofs.append(float(result.diagnostics.at[eq, "df_resid"]))
+            dofs.append(float(diagnostics[eq]["df_resid"]))
     if not parts:
         return {**nan, "C": c}
     se = math.sqrt(sum(p * p for p in parts))
     dof = welch_satterthwaite(parts, dofs)
-    q = float(stats.norm.ppf(1 - result.alpha / 2) if math.isinf(dof)
-              else stats.t.ppf(1 - result.alpha / 2, dof))
-    p = float(stats.norm.cdf(c / se) if math.isinf(dof) else stats.t.cdf(c / se, dof))
+    q = float(norm_ppf(1 - result.alpha / 2) if math.isinf(dof)
+              else t_ppf(1 - result.alpha / 2, dof))
+    p = float(norm_cdf(c / se) if math.isinf(dof) else t_cdf(c / se, dof))
     return {"C": c, "C_stderr": se, "C_dof": dof, "C_low": c - q * se, "C_high": c + q * se,
             "p_stable": p}
 
@@ -162,13 +167,27 @@ def course_stability(campaign: Campaign, fits: Mapping[str, FitResult] | None = 
         (its (1 - alpha) interval) and ``p_stable`` (:func:`criterion_interval`; NaN for a
         formula).
     """
+    return _course_stability(campaign, fits, estimates).frame()
+
+
+_STABILITY_COLUMNS = ("campaign", "source", "Yb", "Yr", "Nb", "Nr", "mass_prime", "xg_prime",
+                      "C", "sign", "l_b", "l_r", "stable", "verdict", "C_stderr", "C_low",
+                      "C_high", "p_stable")
+
+
+def _course_stability(campaign: Campaign, fits: Mapping[str, FitResult] | None = None,
+                      estimates: Mapping[str, Estimate] | None = None) -> Table:
+    """:func:`course_stability` as a plain table (the DataFrame made when asked for)."""
+    from .fit import _coefficient_data
+
     m = campaign.mass_prime
     xg = campaign.condition.x_G / campaign.ship.L if campaign.condition.x_G is not None else None
     sources: list[tuple[str, dict[str, float]]] = []
     intervals: dict[str, dict[str, float]] = {}
     for model, result in (fits or {}).items():
-        sources.append((f"fit:{model}",
-                        paper_linear_derivatives(result.form, result.params.to_dict())))
+        data = _coefficient_data(result)
+        params = dict(zip(data["name"], data["value"], strict=True))
+        sources.append((f"fit:{model}", paper_linear_derivatives(result.form, params)))
         intervals[f"fit:{model}"] = criterion_interval(result, m, xg)
     for name, est in (estimates if estimates is not None else estimate_all(campaign)).items():
         sources.append((f"formula:{name}",
@@ -186,10 +205,42 @@ def course_stability(campaign: Campaign, fits: Mapping[str, FitResult] | None = 
                      "verdict": s["verdict"],
                      **{k: intervals.get(source, {}).get(k, math.nan)
                         for k in ("C_stderr", "C_low", "C_high", "p_stable")}})
-    columns = ["campaign", "source", "Yb", "Yr", "Nb", "Nr", "mass_prime", "xg_prime", "C",
-               "sign", "l_b", "l_r", "stable", "verdict", "C_stderr", "C_low", "C_high",
-               "p_stable"]
-    return pd.DataFrame(rows, columns=columns)
+    return Table.from_rows(rows, _STABILITY_COLUMNS)
+
+
+def _stability_uncertainty(budget: Any) -> Table:
+    """:func:`stability_uncertainty` as a plain table (the DataFrame made when asked for)."""
+    from ._lazy import data_of
+
+    rows = data_of(budget, "coefficients")
+    if rows is None:
+        return Table.from_frame(stability_uncertainty(budget))
+    row = next((r for r in rows if r["name"] == "C"), None)
+    if row is None:
+        return Table.from_frame(stability_uncertainty(budget))
+    out = _stability_row(row)
+    return Table({k: [v] for k, v in out.items()}, build=lambda: stability_uncertainty(budget))
+
+
+def _stability_row(r: Any) -> dict[str, Any]:
+    from ._distributions import norm_cdf, t_cdf
+
+    c, uc, dof = float(r["value"]), float(r["u_c"]), float(r["dof_eff"])
+    if uc > 0 and math.isfinite(uc):
+        z = c / uc
+        p = float(norm_cdf(z) if math.isinf(dof) else t_cdf(z, dof))
+    else:
+        p = 1.0 if c > 0 else 0.0 if c < 0 else 0.5
+    if r["low"] > 0:
+        verdict = f"stable beyond the expanded uncertainty (P(stable) = {p:.3f})"
+    elif r["high"] < 0:
+        verdict = f"unstable beyond the expanded uncertainty (P(stable) = {p:.3f})"
+    else:
+        verdict = f"not decided: C = 0 lies within C -+ U (P(stable) = {p:.3f})"
+    return {"C": c, "u_A": float(r["u_A"]), "u_B": float(r["u_B"]), "u_c": uc,
+            "dof_eff": dof, "k": float(r["k"]), "U": float(r["U"]),
+            "low": float(r["low"]), "high": float(r["high"]), "p_stable": p,
+            "verdict": verdict}
 
 
 def stability_uncertainty(budget: Any) -> pd.DataFrame:
@@ -210,27 +261,9 @@ def stability_uncertainty(budget: Any) -> pd.DataFrame:
         probability, given the measurement, that the true criterion is positive) and
         ``verdict``. Empty when the budget has no C (a fit without Y'_r, N'_r, or no mass).
     """
-    from scipy import stats
-
     columns = ["C", "u_A", "u_B", "u_c", "dof_eff", "k", "U", "low", "high", "p_stable",
                "verdict"]
     coefs = budget.coefficients
     if "C" not in coefs.index:
         return pd.DataFrame(columns=columns)
-    r = coefs.loc["C"]
-    c, uc, dof = float(r["value"]), float(r["u_c"]), float(r["dof_eff"])
-    if uc > 0 and math.isfinite(uc):
-        z = c / uc
-        p = float(stats.norm.cdf(z) if math.isinf(dof) else stats.t.cdf(z, dof))
-    else:
-        p = 1.0 if c > 0 else 0.0 if c < 0 else 0.5
-    if r["low"] > 0:
-        verdict = f"stable beyond the expanded uncertainty (P(stable) = {p:.3f})"
-    elif r["high"] < 0:
-        verdict = f"unstable beyond the expanded uncertainty (P(stable) = {p:.3f})"
-    else:
-        verdict = f"not decided: C = 0 lies within C -+ U (P(stable) = {p:.3f})"
-    return pd.DataFrame([{"C": c, "u_A": float(r["u_A"]), "u_B": float(r["u_B"]), "u_c": uc,
-                          "dof_eff": dof, "k": float(r["k"]), "U": float(r["U"]),
-                          "low": float(r["low"]), "high": float(r["high"]), "p_stable": p,
-                          "verdict": verdict}], columns=columns)
+    return pd.DataFrame([_stability_row(coefs.loc["C"])], columns=columns)

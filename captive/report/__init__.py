@@ -12,17 +12,20 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from .. import __version__
 from .._plain import to_plain
 from .._repr import Brief
+from .._table import Table, TableMap
+from ..across import CONTEXT_COLUMNS
 from ..analysis import CampaignAnalysis
 from ..campaign import R_PRIME_TOLERANCE, nominal_levels
 from ..formulas import REGISTRY
 
 __all__ = ["Report", "SCHEMA_VERSION", "Section", "batch_report", "campaign_report",
-           "coefficient_rows", "schema", "to_plain"]
+           "coefficient_rows", "coefficient_table", "schema", "to_plain"]
 
 SCHEMA_VERSION = "1.0"
 
@@ -97,26 +100,61 @@ class Report(Brief):
 def coefficient_rows(analysis: CampaignAnalysis) -> pd.DataFrame:
     """The tidy coefficient table of one campaign: one row per coefficient, with its context
     (:func:`captive.across.coefficient_rows`)."""
-    from ..across import coefficient_rows as rows
-
-    return rows(analysis.campaign, analysis.result, analysis.formulas)
+    return coefficient_table(analysis).frame()
 
 
-def _particulars_table(analysis: CampaignAnalysis) -> pd.DataFrame:
+def coefficient_table(analysis: CampaignAnalysis) -> Table:
+    """:func:`coefficient_rows` as a plain :class:`~captive._table.Table` (its DataFrame made
+    when asked for; :func:`captive.across.coefficient_table`)."""
+    from ..across import coefficient_table as table
+
+    return table(analysis.campaign, analysis.result, analysis.formulas)
+
+
+def _without_context(table: Table) -> Table:
+    """The coefficient table without its context columns (for the campaign report)."""
+    return table.drop(CONTEXT_COLUMNS)
+
+
+def _particulars_table(analysis: CampaignAnalysis) -> Table:
     p = analysis.campaign.particulars()
     units = {"L": "m", "B": "m", "d_m": "m", "trim": "m", "mass": "kg", "x_G": "m",
              "rho": "kg/m^3"}
     rows = [(k, v, units.get(k, "")) for k, v in p.items() if k not in ("ship", "condition")]
-    return pd.DataFrame(rows, columns=["quantity", "value", "unit"])
+    return Table({"quantity": [r[0] for r in rows], "value": [r[1] for r in rows],
+                  "unit": [r[2] for r in rows]},
+                 build=lambda: pd.DataFrame(rows, columns=["quantity", "value", "unit"]))
 
 
-def _runs_table(analysis: CampaignAnalysis) -> pd.DataFrame:
-    runs = analysis.campaign.runs
-    cols = ["run", "test", "U", "beta_deg", "r_prime", "X_prime", "Y_prime", "N_prime"]
-    return runs[cols].reset_index(drop=True)
+RUNS_COLUMNS = ("run", "test", "U", "beta_deg", "r_prime", "X_prime", "Y_prime", "N_prime")
 
 
-def _formula_table(analysis: CampaignAnalysis) -> pd.DataFrame:
+def _runs_table(analysis: CampaignAnalysis) -> Table:
+    c = analysis.campaign
+    cols = list(RUNS_COLUMNS)
+    return Table({col: c.column(col) for col in cols},
+                 build=lambda: c.runs[cols].reset_index(drop=True))
+
+
+def _diagnostics_table(result: Any) -> Table:
+    from .._lazy import data_of
+
+    diags = data_of(result, "diagnostics")
+
+    def build() -> pd.DataFrame:
+        return result.diagnostics.reset_index(names="equation")
+
+    if diags is None:
+        return Table.from_frame(build())
+    eqs = list(diags)
+    names = list(next(iter(diags.values())))
+    columns: dict[str, Any] = {"equation": eqs}
+    columns.update({c: [diags[eq][c] for eq in eqs] for c in names})
+    kinds = {c: ("i" if c in ("n", "p", "df_resid") else "f") for c in names}
+    return Table(columns, {"equation": "O", **kinds}, build=build)
+
+
+def _formula_table(analysis: CampaignAnalysis) -> Table:
     rows = []
     for name, est in analysis.formulas.items():
         fs = REGISTRY[name]
@@ -124,48 +162,60 @@ def _formula_table(analysis: CampaignAnalysis) -> pd.DataFrame:
             rows.append({"set": name, "model": fs.model, "system": fs.system,
                          "basis": fs.basis, "added_mass": fs.added_mass, "name": coef,
                          "value": value})
-    return pd.DataFrame(rows, columns=["set", "model", "system", "basis", "added_mass", "name",
-                                       "value"])
+    return Table.from_rows(rows, ["set", "model", "system", "basis", "added_mass", "name",
+                                  "value"])
+
+
+def _extremes(values: Any) -> list[float]:
+    """[min, max] as pandas reduces (NaN over no values)."""
+    v = np.asarray(values, dtype=float)
+    v = v[~np.isnan(v)]
+    return [float(v.min()), float(v.max())] if v.size else [float("nan"), float("nan")]
 
 
 def campaign_report(analysis: CampaignAnalysis, *,
                     figures: Mapping[str, bytes] | None = None,
-                    coefficients: pd.DataFrame | None = None) -> Report:
+                    coefficients: pd.DataFrame | Table | None = None,
+                    runs: str = "auto", residuals: bool = False) -> Report:
     """The report of one campaign's analysis.
 
-    ``coefficients`` may pass in :func:`coefficient_rows` of the same analysis, if already made.
+    ``coefficients`` may pass in :func:`coefficient_rows` (or :func:`coefficient_table`) of
+    the same analysis, if already made. ``runs``: list every run (``"all"``), summarise them
+    (``"summary"``) or list them up to :data:`captive.report.sizing.LISTED_RUNS` runs
+    (``"auto"``); ``residuals``: add every run's residuals (see :mod:`captive.report.sizing`).
     """
     c, r = analysis.campaign, analysis.result
-    tests = c.runs["test"].value_counts()
-    rat = c.runs[c.runs["test"] == "RAT"]
+    test = c.column("test")
+    is_rat = test == "RAT"
     meta = {
         "schema_version": SCHEMA_VERSION, "captive_version": __version__,
         "campaign": c.name, "ship": c.ship.name, "condition": c.condition.label,
         "model": r.model, "method": r.method, "confidence": 1.0 - r.alpha,
         "conventions": r.conventions.to_dict(),
-        "runs": {"n": int(c.n_runs), "n_ott": int(tests.get("OTT", 0)),
-                 "n_rat": int(tests.get("RAT", 0)),
-                 "beta_deg_range": [float(c.runs["beta_deg"].min()),
-                                    float(c.runs["beta_deg"].max())],
-                 "r_prime_values": sorted({round(float(v), 4) for v in nominal_levels(
-                     rat["r_prime"].to_numpy(), R_PRIME_TOLERANCE)})},
+        "runs": {"n": int(c.n_runs), "n_ott": int(np.count_nonzero(test == "OTT")),
+                 "n_rat": int(np.count_nonzero(is_rat)),
+                 "beta_deg_range": _extremes(c.column("beta_deg")),
+                 "r_prime_values": sorted({round(float(v), 4) for v in np.unique(nominal_levels(
+                     np.asarray(c.column("r_prime"))[is_rat], R_PRIME_TOLERANCE))})},
         "omitted": dict(r.omitted),
     }
     if analysis.ittc is not None:          # test conditions and uncertainty (ITTC)
         meta["test_conditions"] = analysis.ittc.meta
-    diagnostics = r.diagnostics.reset_index(names="equation")
-    tables: dict[str, pd.DataFrame] = {
+    if coefficients is None:
+        coefficients = coefficient_table(analysis)
+    tables = TableMap({
         "particulars": _particulars_table(analysis),
-        "coefficients": (coefficient_rows(analysis) if coefficients is None
-                         else coefficients).drop(
-            columns=["campaign", "ship", "condition", "L", "B", "d_m", "C_B", "trim",
-                     "mass_prime", "k", "trim_ratio", "model", "system", "basis",
-                     "added_mass"]),
-        "diagnostics": diagnostics,
+        "coefficients": (_without_context(coefficients) if isinstance(coefficients, Table)
+                         else coefficients.drop(columns=list(CONTEXT_COLUMNS))),
+        "diagnostics": _diagnostics_table(r),
         "formulas": _formula_table(analysis),
-    }
+    })
     tables.update(analysis.tables)
     tables["runs"] = _runs_table(analysis)
+    from .sizing import size_tables  # how many runs the report lists (huge campaigns)
+
+    runs_meta: dict[str, Any] = meta["runs"]  # type: ignore[assignment]
+    runs_meta.update(size_tables(tables, analysis, runs=runs, residuals=residuals))
     title = f"{c.name}: ship {c.ship.name}, {c.condition.label or 'condition'}, model {r.model}"
     from ._layout import campaign_layout
 
