@@ -16,7 +16,6 @@ turns it off) or reports progress to a callback.
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 import os
@@ -793,8 +792,6 @@ def _write_batch(out: Path, coefficients: pd.DataFrame, failures: pd.DataFrame,
                                 tmp_dir=tmp) for name, table in tables.items()]
     figures = _batch_figures(analyses) if "html" in formats else {}
     report = batch_report(coefficients, failures, analyses, figures=figures, links=links,
-                          files={name: f"{name}.csv" for name in tables})
-    if ignored:                          # folders not refitted (symlink aliases, unreadable)
-        report = dataclasses.replace(report, meta={**report.meta, "ignored": list(ignored)})
+                          files={name: f"{name}.csv" for name in tables}, ignored=ignored)
     files += write_report(report, out, "batch", formats, tmp_dir=tmp)
     return [str(f) for f in files]

@@ -247,6 +247,44 @@ def test_reports_from_plain_tables_equal_those_from_dataframes(name, campaigns):
         assert set(table.float_columns()) == floats, table_name
 
 
+@pytest.mark.parametrize("name", ["H-full", "KVLCC2-L7-self-propelled", "H-full-pmm"])
+def test_human_readable_formats_from_plain_tables_equal_those_from_dataframes(name, campaigns):
+    """Markdown, HTML and LaTeX read the plain tables' cells; a report of the same tables as
+    DataFrames gives the same bytes."""
+    import dataclasses
+
+    from captive.analysis import analyse
+    from captive.report import campaign_report
+    from captive.report.writers import render_html, render_latex, render_markdown
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        report = campaign_report(analyse(campaigns(name)))
+    frames = dataclasses.replace(report, tables={k: report.tables[k] for k in report.tables})
+    for render in (render_markdown, render_html, render_latex):
+        assert render(report) == render(frames), render.__name__
+
+
+def test_machine_formats_make_neither_the_layout_nor_dataframes():
+    """A JSON+CSV report never makes the sections and display tables of the human-readable
+    formats, nor the DataFrames of its tables."""
+    from captive._lazy import Deferred
+    from captive.analysis import analyse
+    from captive.report import campaign_report
+    from captive.report.writers import render_files
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        report = campaign_report(analyse(load_campaign(SAMPLES / "H-full")))
+    render_files(report, "unused", "x", ("json", "csv"))
+    assert type(report.__dict__["sections"]) is Deferred
+    assert type(report.__dict__["display"]) is Deferred
+    made = [n for n, t in report.tables.tables().items() if t._frame is not None]
+    assert made == [], made
+    assert report.sections                  # made when read, as before
+    assert "coefficients" in report.display
+
+
 def test_csv_fields_quoted_as_the_csv_module_quotes_them():
     import csv
     import io

@@ -8,7 +8,7 @@ reproducible byte for byte: no timestamps unless asked for.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from .. import __version__
+from .._lazy import defer_fields, deferred
 from .._plain import to_plain
 from .._repr import Brief
 from .._table import Table, TableMap
@@ -95,6 +96,9 @@ class Report(Brief):
     sections: tuple[Section, ...] = ()
     display: Mapping[str, pd.DataFrame] = field(default_factory=dict)
     provenance: tuple[str, ...] | None = None
+
+
+defer_fields(Report, ("sections", "display"))
 
 
 def coefficient_rows(analysis: CampaignAnalysis) -> pd.DataFrame:
@@ -219,10 +223,18 @@ def campaign_report(analysis: CampaignAnalysis, *,
     title = f"{c.name}: ship {c.ship.name}, {c.condition.label or 'condition'}, model {r.model}"
     from ._layout import campaign_layout
 
-    sections, display = campaign_layout(analysis, meta, tables, bool(figures))
+    # the sections and display tables only the human-readable formats read: made when first
+    # read (a JSON+CSV refit never makes them, nor the DataFrames they are made from)
+    made: list[Any] = []
+
+    def layout(part: int) -> Any:
+        if not made:
+            made.extend(campaign_layout(analysis, meta, tables, bool(figures)))
+        return made[part]
+
     return Report(kind="campaign", title=title, meta=meta, tables=tables,
-                  notes=analysis.notes, figures=dict(figures or {}), sections=sections,
-                  display=display)
+                  notes=analysis.notes, figures=dict(figures or {}),
+                  sections=deferred(lambda: layout(0)), display=deferred(lambda: layout(1)))
 
 
 def batch_report(coefficients: pd.DataFrame, failures: pd.DataFrame,
@@ -230,7 +242,8 @@ def batch_report(coefficients: pd.DataFrame, failures: pd.DataFrame,
                  title: str = "captive refit",
                  figures: Mapping[str, bytes] | None = None,
                  links: Mapping[str, str] | None = None,
-                 files: Mapping[str, str] | None = None) -> Report:
+                 files: Mapping[str, str] | None = None,
+                 ignored: Sequence[Mapping[str, str]] = ()) -> Report:
     """The batch report: all coefficients of all campaigns, failures, across-campaign tables.
 
     Parameters
@@ -240,6 +253,9 @@ def batch_report(coefficients: pd.DataFrame, failures: pd.DataFrame,
         report (the derivative-by-campaign tables link to them).
     files : mapping, optional
         ``{table name: address}`` of the batch's CSV tables, linked from the report.
+    ignored : sequence of mapping, optional
+        Folders the refit did not take (symlink aliases, unreadable), listed in the metadata
+        under ``ignored``.
     """
     meta = {"schema_version": SCHEMA_VERSION, "captive_version": __version__,
             "n_campaigns": int(coefficients["campaign"].nunique()) if len(coefficients) else 0,
@@ -248,8 +264,16 @@ def batch_report(coefficients: pd.DataFrame, failures: pd.DataFrame,
     tables.update(analyses or {})
     from ._layout import batch_layout
 
-    sections, display = batch_layout(coefficients, failures, dict(analyses or {}), meta,
-                                     dict(links or {}), dict(files or {}), bool(figures))
+    if ignored:                         # folders not refitted (symlink aliases, unreadable)
+        meta["ignored"] = [dict(i) for i in ignored]
+    made: list[Any] = []                # made when a human-readable format reads them
+
+    def layout(part: int) -> Any:
+        if not made:
+            made.extend(batch_layout(coefficients, failures, dict(analyses or {}), meta,
+                                     dict(links or {}), dict(files or {}), bool(figures)))
+        return made[part]
+
     return Report(kind="batch", title=title, meta=meta, tables=tables,
-                  figures=dict(figures or {}), sections=sections, display=display,
-                  provenance=())
+                  figures=dict(figures or {}), sections=deferred(lambda: layout(0)),
+                  display=deferred(lambda: layout(1)), provenance=())

@@ -17,6 +17,7 @@ from typing import Any
 
 import pandas as pd
 
+from .._table import TableMap
 from . import Section
 from ._display import coefficients_display as coef_display
 from ._display import (
@@ -34,7 +35,9 @@ __all__ = ["batch_layout", "campaign_layout"]
 
 
 def _have(tables: Mapping[str, pd.DataFrame], *names: str) -> list[str]:
-    return [n for n in names if n in tables and len(tables[n])]
+    """The tables of ``names`` that have rows (read from the plain tables: no DataFrame made)."""
+    plain = tables.table if isinstance(tables, TableMap) else tables.__getitem__
+    return [n for n in names if n in tables and len(plain(n))]
 
 
 def _lead(analysis: Any, meta: Mapping[str, Any]) -> str:

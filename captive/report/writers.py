@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from .._plain import column_values
-from .._table import Table, plain_tables
+from .._table import Table, TableMap, plain_tables
 from ..atomic import atomic_write_many
 from ..errors import CaptiveError
 from . import Report, Section, to_plain
@@ -52,9 +52,22 @@ def _encode(text: str) -> bytes:
     return text.encode("utf-8", errors="backslashreplace")
 
 
+_FLOAT_TEXT: dict[float, str] = {}   # format_number of each float met (tables repeat them)
+
+
 def _fmt(value: Any) -> str:
     """A cell as text for the human-readable formats: four significant digits
     (:func:`captive.report._display.format_number`); a (text, address) link as its text."""
+    kind = type(value)
+    if kind is str:
+        return value
+    if kind is float:
+        text = _FLOAT_TEXT.get(value)
+        if text is None:
+            if len(_FLOAT_TEXT) > 100_000:
+                _FLOAT_TEXT.clear()
+            text = _FLOAT_TEXT[value] = format_number(value)
+        return text
     if value is None:
         return ""
     if isinstance(value, tuple) and len(value) == 2 and isinstance(value[1], str):
@@ -327,18 +340,48 @@ def _md_link(value: Any) -> str:
     return _md_cell(value)
 
 
-def _md_table(table: pd.DataFrame) -> str:
-    if table.empty:
+def _md_table(table: Any) -> str:
+    names, _kinds, rows = _grid(table)
+    if not names or not rows:
         return "_(none)_\n"
-    head = "| " + " | ".join(_md_cell(c) for c in table.columns) + " |"
-    rule = "|" + "|".join("---" for _ in table.columns) + "|"
-    body = ["| " + " | ".join(_md_link(v) for v in row) + " |" for row in _rows(table)]
+    head = "| " + " | ".join(_md_cell(c) for c in names) + " |"
+    rule = "|" + "|".join("---" for _ in names) + "|"
+    body = ["| " + " | ".join(_md_link(v) for v in row) + " |" for row in rows]
     return "\n".join([head, rule, *body]) + "\n"
 
 
-def _rows(table: pd.DataFrame) -> list[list[Any]]:
-    """A table's rows as lists of values (one conversion: faster than ``itertuples``)."""
-    return table.to_numpy(dtype=object).tolist()
+def _grid(table: Any) -> tuple[list[str], list[str], list[list[Any]]]:
+    """``(column names, dtype kinds, rows)`` of a DataFrame or a plain table, each value as the
+    DataFrame holds it (a float column's None as NaN), without making a DataFrame of a plain
+    table (:mod:`captive._table`)."""
+    if isinstance(table, Table) and table.columns is not None:
+        names = table.names
+        kinds = [table.kinds[n] for n in names]
+        columns = [_held(table.columns[n], k) for n, k in zip(names, kinds, strict=True)]
+        return names, kinds, [list(row) for row in zip(*columns, strict=True)]
+    frame = table.frame() if isinstance(table, Table) else table
+    return ([str(c) for c in frame.columns], [d.kind for d in frame.dtypes],
+            frame.to_numpy(dtype=object).tolist())
+
+
+def _held(values: Any, kind: str) -> list[Any]:
+    """A plain column's values as its DataFrame column holds them."""
+    if isinstance(values, np.ndarray):
+        return values.astype(float).tolist() if kind == "f" else values.tolist()
+    if kind == "f":
+        return [math.nan if v is None else float(v) for v in values]
+    if kind in "iu":
+        return [int(v) for v in values]
+    if kind == "b":
+        return [bool(v) for v in values]
+    return list(values)
+
+
+def _plain_table(report: Report, name: str) -> Any:
+    """A report's data table ``name`` as its plain table where it has one (else the
+    DataFrame): the human-readable writers read its cells without making a DataFrame."""
+    tables = report.tables
+    return tables.table(name) if isinstance(tables, TableMap) else tables[name]
 
 
 def _heading(name: str) -> str:
@@ -356,7 +399,8 @@ def _section_items(report: Report, section: Section) -> Iterable[tuple[str, Any,
     None, None)``. Every human-readable writer renders these, each in its own syntax."""
     for kind, value in section.blocks:
         if kind == "table":
-            table = report.display.get(value, report.tables.get(value))
+            table = (report.display[value] if value in report.display
+                     else _plain_table(report, value) if value in report.tables else None)
             if table is not None:
                 yield ("table", table, None if value in report.display else _heading(value))
         else:
@@ -377,8 +421,8 @@ def render_markdown(report: Report) -> bytes:
     if not report.sections:
         out += [f"- **{_md_cell(k)}**: {_md_cell(v)}" for k, v in _flatten(report.meta)]
         out.append("")
-        for name, table in report.tables.items():
-            out += [f"## {_heading(name)}\n", _md_table(table)]
+        for name in report.tables:
+            out += [f"## {_heading(name)}\n", _md_table(_plain_table(report, name))]
     else:
         for section in report.sections:
             out.append(f"## {_md_cell(section.title)}\n")
@@ -398,7 +442,7 @@ def render_markdown(report: Report) -> bytes:
         out += [f"- **{_md_cell(k)}**: {_md_cell(v)}" for k, v in _flatten(report.meta)]
         out.append("")
         for name in _appendix(report):
-            out += [f"### {_heading(name)}\n", _md_table(report.tables[name])]
+            out += [f"### {_heading(name)}\n", _md_table(_plain_table(report, name))]
     return _encode("\n".join(out).rstrip() + "\n")
 
 
@@ -438,12 +482,12 @@ def _html_cell(value: Any, cls: str) -> str:
     return f'<td class="{cls}">{_e(value)}</td>'
 
 
-def _column_classes(table: pd.DataFrame, rows: list[list[Any]]) -> list[str]:
-    """Per column: "" (numbers, right-aligned), "t" (text, left) or "t w" (long text,
-    wrapped)."""
+def _column_classes(kinds: list[str], rows: list[list[Any]]) -> list[str]:
+    """Per column (of these dtype kinds): "" (numbers, right-aligned), "t" (text, left) or
+    "t w" (long text, wrapped)."""
     out = []
-    for j, dtype in enumerate(table.dtypes):
-        if dtype.kind in "iuf":
+    for j, kind in enumerate(kinds):
+        if kind in "iuf":
             out.append("")
             continue
         texts = [_fmt(row[j]) for row in rows]
@@ -454,13 +498,13 @@ def _column_classes(table: pd.DataFrame, rows: list[list[Any]]) -> list[str]:
     return out
 
 
-def _html_table(table: pd.DataFrame) -> str:
-    if table.empty:
+def _html_table(table: Any) -> str:
+    names, kinds, values = _grid(table)
+    if not names or not values:
         return "<p><em>(none)</em></p>"
-    values = _rows(table)
-    classes = _column_classes(table, values)
+    classes = _column_classes(kinds, values)
     head = "".join(f'<th class="{k}">{_e(c)}</th>'
-                   for c, k in zip(table.columns, classes, strict=True))
+                   for c, k in zip(names, classes, strict=True))
     rows = []
     for row in values:
         cells = "".join(_html_cell(v, k) for v, k in zip(row, classes, strict=True))
@@ -511,8 +555,8 @@ def render_html(report: Report) -> bytes:
         parts += [f"<dt>{_e(k)}</dt><dd>{_e(v)}</dd>" for k, v in _flatten(report.meta)]
         parts.append("</dl>")
         parts += _html_figures(report)
-        for name, table in report.tables.items():
-            parts += [f"<h2>{_e(_heading(name))}</h2>", _html_table(table)]
+        for name in report.tables:
+            parts += [f"<h2>{_e(_heading(name))}</h2>", _html_table(_plain_table(report, name))]
         if report.notes:
             parts.append("<h2>Notes</h2><ul>" + "".join(f"<li>{_e(n)}</li>"
                                                         for n in report.notes) + "</ul>")
@@ -535,7 +579,7 @@ def render_html(report: Report) -> bytes:
     parts += [f"<dt>{_e(k)}</dt><dd>{_e(v)}</dd>" for k, v in _flatten(report.meta)]
     parts.append("</dl>")
     for name in rest:
-        parts += [f"<h3>{_e(_heading(name))}</h3>", _html_table(report.tables[name])]
+        parts += [f"<h3>{_e(_heading(name))}</h3>", _html_table(_plain_table(report, name))]
     parts.append("</details></section></main></body></html>")
     return _encode("\n".join(parts) + "\n")
 
@@ -558,15 +602,15 @@ def _tex(value: Any) -> str:
     return _TEX_RE.sub(lambda m: _TEX[m.group()], _fmt(value))
 
 
-def _tex_table(name: str, table: pd.DataFrame) -> list[str]:
-    if table.empty:
+def _tex_table(name: str, table: Any) -> list[str]:
+    names, kinds, values = _grid(table)
+    if not names or not values:
         return []
-    values = _rows(table)
-    align = "".join("r" if k == "" else "l" for k in _column_classes(table, values))
+    align = "".join("r" if k == "" else "l" for k in _column_classes(kinds, values))
     out = ["\\begin{table}[htbp]\\centering\\small",
            f"\\caption{{{_tex(_heading(name))}}}",
            f"\\begin{{tabular}}{{{align}}}", "\\toprule",
-           " & ".join(_tex(c) for c in table.columns) + " \\\\", "\\midrule"]
+           " & ".join(_tex(c) for c in names) + " \\\\", "\\midrule"]
     out += [" & ".join(_tex(v) for v in row) + " \\\\" for row in values]
     out += ["\\bottomrule", "\\end{tabular}", "\\end{table}"]
     return out
@@ -581,8 +625,8 @@ def render_latex(report: Report) -> bytes:
     meta.append("\\end{description}")
     if not report.sections:
         out += meta
-        for name, table in report.tables.items():
-            out += _tex_table(name, table)
+        for name in report.tables:
+            out += _tex_table(name, _plain_table(report, name))
     else:
         for section in report.sections:
             out.append(f"\\subsection*{{{_tex(section.title)}}}")
@@ -600,7 +644,7 @@ def render_latex(report: Report) -> bytes:
         out.append("\\subsection*{Provenance}")
         out += meta
         for name in _appendix(report):
-            out += _tex_table(name, report.tables[name])
+            out += _tex_table(name, _plain_table(report, name))
     return _encode("\n".join(out) + "\n")
 
 
