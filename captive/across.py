@@ -38,17 +38,19 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
+from ._distributions import t_ppf
+from ._table import Table
 from ._warn import warn
 from .errors import CaptiveError, RegressionWarning
 from .formulas import LINEAR_NAMES, REGISTRY, estimate, hull_sets, inoue1981, kijima1990
 from .models import ModelForm, get_model
 
-__all__ = ["MIN_RELATIVE_SPREAD", "PAPER_K_SLOPES", "PARAMETERS", "ROW_PARTICULARS",
-           "WARN_RELATIVE_SPREAD", "WITHIN_SHIPS", "coefficient_rows", "eq_4_22_lines",
-           "hull_form_regression", "hull_form_regressions", "k_formula_curves", "k_lines",
-           "k_regression", "linear_derivatives", "nonlinear_derivatives", "paper_convention",
+__all__ = ["CONTEXT_COLUMNS", "MIN_RELATIVE_SPREAD", "PAPER_K_SLOPES", "PARAMETERS",
+           "ROW_PARTICULARS", "WARN_RELATIVE_SPREAD", "WITHIN_SHIPS", "coefficient_rows",
+           "coefficient_table", "eq_4_22_lines", "hull_form_regression", "hull_form_regressions",
+           "k_formula_curves", "k_lines", "k_regression", "linear_derivatives",
+           "nonlinear_derivatives", "paper_convention", "regression_form_columns",
            "regression_form_rows", "tables", "trim_ratios"]
 
 #: A regressor whose spread (max - min) is below this fraction of its largest magnitude
@@ -98,25 +100,56 @@ def coefficient_rows(campaign: Any, result: Any,
         :data:`ROW_PARTICULARS`, ``model, system, basis, added_mass, name, equation, value,
         stderr, ci_low, ci_high, fixed`` and the ``formula_<set>`` columns.
     """
+    return coefficient_table(campaign, result, estimates).frame()
+
+
+#: The columns of :func:`coefficient_rows` that give a coefficient's context (a campaign's
+#: report leaves them out: its metadata states them once).
+CONTEXT_COLUMNS = (*ROW_PARTICULARS, "model", "system", "basis", "added_mass")
+
+
+def coefficient_table(campaign: Any, result: Any,
+                      estimates: Mapping[str, Any] | None = None) -> Table:
+    """:func:`coefficient_rows` as a plain :class:`~captive._table.Table`: the columns from
+    the fit's plain numbers, the DataFrame made when asked for (a batch refit needs none)."""
+    from .fit import _coefficient_data
+
     c, r = campaign, result
-    coefs = r.coefficients.reset_index(names="name")
-    frame = pd.DataFrame({
+    estimates = estimates or {}
+    data = _coefficient_data(r)
+    n = len(data["name"])
+    same_form = _same_form_sets(r, estimates)
+    context = {
         "campaign": c.name, "ship": c.ship.name, "condition": c.condition.label,
         "L": c.ship.L, "B": c.ship.B, "d_m": c.condition.d_m, "C_B": c.condition.C_B,
         "trim": c.condition.trim,
         "mass_prime": c.mass_prime if c.mass_prime is not None else np.nan,
         "k": c.k, "trim_ratio": c.trim_ratio, "model": r.model,
         "system": r.conventions.system, "basis": r.conventions.basis,
-        "added_mass": r.conventions.added_mass, "name": coefs["name"],
-        "equation": coefs["equation"], "value": coefs["value"], "stderr": coefs["stderr"],
-        "ci_low": coefs["ci_low"], "ci_high": coefs["ci_high"],
-        # a fixed coefficient: its value, no stderr or interval (NaN), and this mark
-        "fixed": coefs["fixed"].astype(bool) if "fixed" in coefs else False,
-    })
-    for name in _same_form_sets(r, estimates or {}):
-        values = (estimates or {})[name].values
-        frame[f"formula_{name}"] = [values.get(n, np.nan) for n in frame["name"]]
-    return frame
+        "added_mass": r.conventions.added_mass}
+    columns: dict[str, Any] = {key: [value] * n for key, value in context.items()}
+    columns.update({key: list(data[key]) for key in ("name", "equation", "value", "stderr",
+                                                      "ci_low", "ci_high")})
+    # a fixed coefficient: its value, no stderr or interval (NaN), and this mark
+    columns["fixed"] = [bool(v) for v in data["fixed"]]
+    for name in same_form:
+        values = estimates[name].values
+        columns[f"formula_{name}"] = [values.get(k, np.nan) for k in data["name"]]
+
+    def build() -> pd.DataFrame:
+        coefs = r.coefficients.reset_index(names="name")
+        frame = pd.DataFrame({
+            **context, "name": coefs["name"],
+            "equation": coefs["equation"], "value": coefs["value"], "stderr": coefs["stderr"],
+            "ci_low": coefs["ci_low"], "ci_high": coefs["ci_high"],
+            "fixed": coefs["fixed"].astype(bool) if "fixed" in coefs else False,
+        })
+        for name in same_form:
+            values = estimates[name].values
+            frame[f"formula_{name}"] = [values.get(k, np.nan) for k in frame["name"]]
+        return frame
+
+    return Table(columns, {"name": "O", "equation": "O", "fixed": "b"}, build=build)
 
 
 def regression_form_rows(campaign: Any, result: Any,
@@ -132,9 +165,15 @@ def regression_form_rows(campaign: Any, result: Any,
         The fit options of ``result`` (``method``, ``fixed``, ...); ``fixed`` values of terms
         a form has are held there too.
     """
+    return pd.DataFrame(regression_form_columns(campaign, result, options))
+
+
+def regression_form_columns(campaign: Any, result: Any,
+                            options: Mapping[str, Any] | None = None) -> dict[str, list[Any]]:
+    """:func:`regression_form_rows` as ``{column: values}`` (what a batch refit keeps)."""
     from .fit import fit
 
-    parts = []
+    out: dict[str, list[Any]] = {}
     opts = dict(options or {})
     for model in _regression_sets():
         if model == result.model:
@@ -146,10 +185,9 @@ def regression_form_rows(campaign: Any, result: Any,
                         fixed=fixed, check_inertia=False)
         except (CaptiveError, ValueError, np.linalg.LinAlgError):
             continue                    # extra rows: a form the runs cannot take gives none
-        parts.append(coefficient_rows(campaign, other))
-    if not parts:
-        return pd.DataFrame()
-    return pd.concat(parts, ignore_index=True)
+        for name, values in coefficient_table(campaign, other).lists().items():
+            out.setdefault(name, []).extend(values)
+    return out
 
 
 def _same_form_sets(result: Any, estimates: Mapping[str, Any]) -> list[str]:
@@ -272,7 +310,7 @@ def _line(x: np.ndarray, y: np.ndarray, alpha: float, degree: int = 1, *,
     if dof > 0:
         s2 = float(resid @ resid) / dof
         cov = s2 * np.linalg.inv(X.T @ X)
-        q = float(stats.t.ppf(1 - alpha / 2, dof))
+        q = float(t_ppf(1 - alpha / 2, dof))
         for j, key in ((0, "slope"), (1, "intercept")):
             se = math.sqrt(cov[j, j])
             out[f"{key}_stderr"] = se
@@ -308,7 +346,7 @@ def _within_line(x: np.ndarray, y: np.ndarray, ship: np.ndarray,
     if dof > 0:
         cov = float(resid @ resid) / dof * np.linalg.inv(X.T @ X)
         se = math.sqrt(cov[0, 0])
-        q = float(stats.t.ppf(1 - alpha / 2, dof))
+        q = float(t_ppf(1 - alpha / 2, dof))
         out.update(slope_stderr=se, slope_ci_low=float(coef[0]) - q * se,
                    slope_ci_high=float(coef[0]) + q * se)
     return out

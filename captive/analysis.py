@@ -13,6 +13,7 @@ import pandas as pd
 
 from ._log import get_logger
 from ._repr import Brief
+from ._table import TableMap
 from .campaign import Campaign
 from .errors import CaptiveError
 from .finite import check_fit, check_tables
@@ -68,7 +69,7 @@ def analyse(campaign: Campaign, model: str = "inoue1981", **fit_options: Any) ->
         check_tables(campaign.name, analysis.tables)
         return analysis
     notes: list[str] = []
-    tables: dict[str, pd.DataFrame] = {}
+    tables = TableMap()              # each DataFrame made when read (reports need none)
     rudder = _rudder_estimate(campaign, notes)
     fitted = campaign
     if rudder is not None:
@@ -92,7 +93,8 @@ def analyse(campaign: Campaign, model: str = "inoue1981", **fit_options: Any) ->
     tables.update(_manoeuvre_tables(campaign, notes))
     from .ittc import ittc_tables  # test conditions and the uncertainty budget (ITTC)
 
-    ittc = ittc_tables(fitted, result, tables.get("coefficient_comparison"))
+    ittc = ittc_tables(fitted, result, tables.table("coefficient_comparison")
+                       if "coefficient_comparison" in tables else None)
     tables.update(ittc.tables)
     notes.extend(ittc.notes)
     check_tables(campaign.name, tables)
@@ -101,22 +103,22 @@ def analyse(campaign: Campaign, model: str = "inoue1981", **fit_options: Any) ->
 
 
 def _comparison_tables(campaign: Campaign, result: FitResult,
-                       formulas: Mapping[str, Estimate]) -> dict[str, pd.DataFrame]:
+                       formulas: Mapping[str, Estimate]) -> dict[str, Any]:
     """The formula comparison and course-stability tables of the one fit made.
 
     Coefficients are compared only with formula sets of the fit's model form and conventions;
     force curves with every set (:mod:`captive.compare`); C and the levers from the fit and from
     every set (:mod:`captive.stability`).
     """
-    from .compare import coefficient_table, force_curve_rms
-    from .stability import course_stability
+    from .compare import _coefficient_table, _force_curve_rms
+    from .stability import _course_stability
 
     fits = {result.model: result}
     drop = ["campaign"]
-    return {
-        "coefficient_comparison": coefficient_table(campaign, fits, formulas).drop(columns=drop),
-        "force_curves": force_curve_rms(campaign, result, formulas).drop(columns=drop),
-        "course_stability": course_stability(campaign, fits, formulas).drop(columns=drop),
+    return {    # plain tables: each DataFrame made when read
+        "coefficient_comparison": _coefficient_table(campaign, fits, formulas).drop(drop),
+        "force_curves": _force_curve_rms(campaign, result, formulas).drop(drop),
+        "course_stability": _course_stability(campaign, fits, formulas).drop(drop),
     }
 
 

@@ -16,7 +16,6 @@ turns it off) or reports progress to a callback.
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 import os
@@ -39,13 +38,13 @@ from . import __version__
 from ._log import get_logger
 from ._plain import display_text, to_plain
 from ._repr import Brief
-from .across import regression_form_rows
+from .across import regression_form_columns
 from .analysis import analyse
-from .atomic import atomic_write_bytes
+from .atomic import atomic_write_bytes, atomic_write_many
 from .campaign import load_campaign
 from .errors import BatchError, CaptiveError, OutputLockedError
-from .report import batch_report, campaign_report, coefficient_rows
-from .report.writers import FORMATS, render_table_csv, write_report
+from .report import batch_report, campaign_report, coefficient_table
+from .report.writers import FORMATS, render_files, render_table_csv, write_report
 
 __all__ = ["CampaignOutcome", "RefitSummary", "discover", "discover_all", "input_hash", "refit",
            "TMP_DIR", "STATE_FILE", "LOCK_FILE"]
@@ -76,6 +75,7 @@ class CampaignJob:
     tmp_dir: str
     options: Mapping[str, Any] = field(default_factory=dict)
     index: int = 0
+    report: Mapping[str, Any] = field(default_factory=dict)   # campaign_report's runs, residuals
 
 
 @dataclass(frozen=True, repr=False)
@@ -333,8 +333,11 @@ def _read_state(path: Path) -> dict[str, Any]:
 
 def _write_state(path: Path, state: Mapping[str, Any], tmp_dir: str) -> None:
     """The campaign's state file: strict JSON, an undefined number as null."""
-    text = json.dumps(to_plain(state), allow_nan=False)
-    atomic_write_bytes(path, text.encode(), fsync=False, tmp_dir=tmp_dir)
+    atomic_write_bytes(path, _state_bytes(state), fsync=False, tmp_dir=tmp_dir)
+
+
+def _state_bytes(state: Mapping[str, Any]) -> bytes:
+    return json.dumps(to_plain(state), allow_nan=False).encode()
 
 
 def run_campaign(job: CampaignJob) -> CampaignOutcome:
@@ -350,6 +353,8 @@ def run_campaign(job: CampaignJob) -> CampaignOutcome:
     stem = Path(job.out_dir).name
     state_path = out / STATE_FILE
     options = {"model": job.model, "formats": list(job.formats), "fit": dict(job.options)}
+    if job.report:                            # (not the default: hashed only when given)
+        options["report"] = dict(job.report)
     try:
         digest = input_hash(src, options)
     except OSError as exc:
@@ -372,29 +377,34 @@ def run_campaign(job: CampaignJob) -> CampaignOutcome:
             figures = {}
             if "html" in job.formats:
                 figures = _figures(analysis)
-            rows = coefficient_rows(analysis)
-            across = regression_form_rows(campaign, analysis.result, job.options)
-            report = campaign_report(analysis, figures=figures, coefficients=rows)
-            files = write_report(report, out, stem, job.formats, tmp_dir=job.tmp_dir)
+            rows = coefficient_table(analysis)
+            across = regression_form_columns(campaign, analysis.result, job.options)
+            report = campaign_report(analysis, figures=figures, coefficients=rows,
+                                     **job.report)
+            rendered = render_files(report, out, stem, job.formats)
+            records = {"path": [job.relative] * len(rows), **rows.lists()}
+            notes = tuple(_one_line(str(w.message)) for w in caught)
+            written = [str(p) for p in rendered]
+            state = {"status": "ok", "hash": digest, "name": campaign.name,
+                     "warnings": list(notes), "rows": records,
+                     "files": [Path(f).name for f in written], "across_rows": across}
+            # the reports, then the state that says they are whole: each file renamed into
+            # place complete (a killed refit leaves old or new files, never parts), the
+            # folders made once a campaign
+            atomic_write_many({**rendered, state_path: _state_bytes(state)},
+                              tmp_dir=job.tmp_dir)
         except CaptiveError as exc:
             return _failed(job, out, str(exc), caught, start)
         except Exception as exc:  # noqa: BLE001 - one campaign's bug must not stop the batch
             where = traceback.extract_tb(exc.__traceback__)[-1]
             return _failed(job, out, f"{src}: internal error {type(exc).__name__}: {exc} "
                            f"(at {Path(where.filename).name}:{where.lineno})", (), start)
-    records = {"path": [job.relative] * len(rows), **rows.to_dict(orient="list")}
-    notes = tuple(_one_line(str(w.message)) for w in caught)
-    written = [str(p) for p in files]
-    state = {"status": "ok", "hash": digest, "name": campaign.name, "warnings": list(notes),
-             "rows": records, "files": [Path(f).name for f in written],
-             "across_rows": across.to_dict(orient="list")}
-    _write_state(state_path, state, job.tmp_dir)
     for name in previous.get("files", []) + previous.get("stale", []):
         old = out / str(name)
         if str(old) not in written and Path(name).name == name:
             old.unlink(missing_ok=True)         # a format no longer asked for: stale
     return CampaignOutcome(job.relative, "ok", name=campaign.name, warnings=notes, rows=records,
-                           across_rows=across.to_dict(orient="list"),
+                           across_rows=across,
                            files=tuple(written), seconds=time.perf_counter() - start)
 
 
@@ -455,7 +465,8 @@ def refit(root: str | Path, out: str | Path, *, model: str = "inoue1981",
           formats: Sequence[str] = ("json", "csv"), force: bool = False, jobs: int = 1,
           executor: Executor | None = None,
           progress: bool | Callable[[CampaignOutcome, int, int], None] | None = True,
-          fit_options: Mapping[str, Any] | None = None) -> RefitSummary:
+          fit_options: Mapping[str, Any] | None = None, runs: str = "auto",
+          residuals: bool = False) -> RefitSummary:
     """Refit every campaign under ``root``, writing reports and batch tables under ``out``.
 
     Parameters
@@ -487,6 +498,11 @@ def refit(root: str | Path, out: str | Path, *, model: str = "inoue1981",
     fit_options : mapping, optional
         Further options of :func:`captive.fit` (``method``, ``fixed``, ...), the same for every
         campaign; hashed whole with the model for the skip decision.
+    runs : {"auto", "all", "summary"}
+        Whether the campaign reports list each run, summarise the runs, or list them up to
+        :data:`captive.report.sizing.LISTED_RUNS` runs (``"auto"``).
+    residuals : bool
+        Add every run's residuals to the campaign reports.
 
     Raises
     ------
@@ -511,6 +527,12 @@ def refit(root: str | Path, out: str | Path, *, model: str = "inoue1981",
     from .models import get_model
 
     form = get_model(model)                                 # unknown model: usage error
+    from .report.sizing import RUNS_CHOICES
+
+    if runs not in RUNS_CHOICES:
+        raise CaptiveError(f"runs must be one of {', '.join(RUNS_CHOICES)}, not {runs!r}")
+    report_options = {k: v for k, v in (("runs", runs), ("residuals", bool(residuals)))
+                      if v != {"runs": "auto", "residuals": False}[k]}
     options = dict(fit_options or {})
     for name in dict(options.get("fixed") or {}):
         form.term(name)                                     # unknown term: usage error
@@ -534,7 +556,7 @@ def refit(root: str | Path, out: str | Path, *, model: str = "inoue1981",
             jobs_list.append(CampaignJob(path=str(p), relative=relative,
                                          out_dir=str(out / CAMPAIGNS_DIR / target), model=model,
                                          formats=formats, force=force, tmp_dir=str(tmp),
-                                         options=options, index=i))
+                                         options=options, index=i, report=report_options))
         outcomes = [CampaignOutcome(_relative(p, root), "ignored", error=_one_line(why))
                     for p, why in found.ignored]
         done: list[CampaignOutcome] = []
@@ -770,8 +792,6 @@ def _write_batch(out: Path, coefficients: pd.DataFrame, failures: pd.DataFrame,
                                 tmp_dir=tmp) for name, table in tables.items()]
     figures = _batch_figures(analyses) if "html" in formats else {}
     report = batch_report(coefficients, failures, analyses, figures=figures, links=links,
-                          files={name: f"{name}.csv" for name in tables})
-    if ignored:                          # folders not refitted (symlink aliases, unreadable)
-        report = dataclasses.replace(report, meta={**report.meta, "ignored": list(ignored)})
+                          files={name: f"{name}.csv" for name in tables}, ignored=ignored)
     files += write_report(report, out, "batch", formats, tmp_dir=tmp)
     return [str(f) for f in files]

@@ -14,8 +14,7 @@ import io
 import json
 import math
 import re
-import zipfile
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -23,7 +22,8 @@ import numpy as np
 import pandas as pd
 
 from .._plain import column_values
-from ..atomic import atomic_write_bytes
+from .._table import Table, TableMap, plain_tables
+from ..atomic import atomic_write_many
 from ..errors import CaptiveError
 from . import Report, Section, to_plain
 from ._display import format_number
@@ -52,9 +52,22 @@ def _encode(text: str) -> bytes:
     return text.encode("utf-8", errors="backslashreplace")
 
 
+_FLOAT_TEXT: dict[float, str] = {}   # format_number of each float met (tables repeat them)
+
+
 def _fmt(value: Any) -> str:
     """A cell as text for the human-readable formats: four significant digits
     (:func:`captive.report._display.format_number`); a (text, address) link as its text."""
+    kind = type(value)
+    if kind is str:
+        return value
+    if kind is float:
+        text = _FLOAT_TEXT.get(value)
+        if text is None:
+            if len(_FLOAT_TEXT) > 100_000:
+                _FLOAT_TEXT.clear()
+            text = _FLOAT_TEXT[value] = format_number(value)
+        return text
     if value is None:
         return ""
     if isinstance(value, tuple) and len(value) == 2 and isinstance(value[1], str):
@@ -77,44 +90,106 @@ Plain = Mapping[str, list[list[Any]]]
 
 
 def plain_columns(report: Report) -> dict[str, list[list[Any]]]:
-    """Every table's columns as lists of plain values (shared by the JSON and CSV writers)."""
-    return {name: [column_values(t[c]) for c in t.columns] for name, t in report.tables.items()}
+    """Every table's columns as lists of plain values (shared by the JSON and CSV writers);
+    made from the plain tables (:mod:`captive._table`), without DataFrames, where it can."""
+    return {name: t.plain() for name, t in plain_tables(report.tables).items()}
 
 
-def _records(table: pd.DataFrame, columns: list[list[Any]] | None = None
-             ) -> list[dict[str, Any]]:
-    names = [str(c) for c in table.columns]
+def _records(table: Any, columns: list[list[Any]] | None = None) -> list[dict[str, Any]]:
+    names = table.names if isinstance(table, Table) else [str(c) for c in table.columns]
     if columns is None:
-        columns = [column_values(table[c]) for c in table.columns]
+        columns = (table.plain() if isinstance(table, Table)
+                   else [column_values(table[c]) for c in table.columns])
     return [dict(zip(names, row, strict=True)) for row in zip(*columns, strict=True)]
 
 
 # --- JSON ---------------------------------------------------------------------------------------
 
-def _undefined(report: Report) -> dict[str, str]:
-    """The table columns whose numbers are null in some rows, and why (strict JSON has no NaN)."""
+def _undefined(report: Report, plain: Plain | None = None) -> dict[str, str]:
+    """The table columns whose numbers are null in some rows, and why (strict JSON has no NaN).
+
+    ``plain``: :func:`plain_columns` of the report, if made (a float column's plain values are
+    None exactly where its numbers are not finite)."""
     notes = {}
-    for name, table in report.tables.items():
-        for column, series in table.items():
-            if series.dtype.kind == "f" and not np.isfinite(series.to_numpy()).all():
+    for name, table in plain_tables(report.tables).items():
+        names = table.names if plain is not None else []
+        for column in table.float_columns():
+            if (None in plain[name][names.index(column)] if plain is not None
+                    else table.not_finite(column).any()):
                 notes[f"tables.{name}.{column}"] = (
                     "null where the row has no such number (a formula set without that "
                     "coefficient, a statistic undefined for the fit)")
     return notes
 
 
-def render_json(report: Report, plain: Plain | None = None) -> bytes:
-    """Strict JSON (RFC 8259): numbers that are not finite are null, listed in "undefined"."""
-    payload = {"schema": f"captive.{report.kind}-report",
-               "schema_version": report.meta.get("schema_version"),
-               "kind": report.kind, "title": report.title, "meta": to_plain(report.meta),
-               "tables": {name: _records(t, plain[name] if plain else None)
-                          for name, t in report.tables.items()},
-               "notes": list(report.notes)}
-    undefined = _undefined(report)
+def render_json(report: Report, plain: Plain | None = None,
+                texts: Mapping[str, list[list[str | None] | None]] | None = None) -> bytes:
+    """Strict JSON (RFC 8259): numbers that are not finite are null, listed in "undefined".
+
+    The text is :func:`json.dumps` of ``{"schema", "schema_version", "kind", "title", "meta",
+    "tables": {name: [row records]}, "notes", "undefined"}`` (default separators, ASCII); the
+    tables' part is written column by column with the encoder's own number and string forms.
+    """
+    head = {"schema": f"captive.{report.kind}-report",
+            "schema_version": report.meta.get("schema_version"),
+            "kind": report.kind, "title": report.title, "meta": to_plain(report.meta)}
+    parts = [json.dumps(head, allow_nan=False)[:-1], ', "tables": {']
+    tables = []
+    for name, t in plain_tables(report.tables).items():
+        columns = plain[name] if plain else t.plain()
+        kinds = t.kinds if t.columns is not None else {}
+        tables.append(_json_string(name) + ": " + _json_records(
+            t.names, columns, kinds, texts.get(name) if texts else None))
+    parts.append(", ".join(tables))
+    parts.append('}, "notes": ' + json.dumps(list(report.notes)))
+    undefined = _undefined(report, plain)
     if undefined:
-        payload["undefined"] = undefined
-    return (json.dumps(payload, allow_nan=False) + "\n").encode()
+        parts.append(', "undefined": ' + json.dumps(undefined, allow_nan=False))
+    return ("".join(parts) + "}\n").encode()
+
+
+_json_string = json.encoder.encode_basestring_ascii  # type: ignore[attr-defined]
+
+
+def _json_records(names: list[str], columns: list[list[Any]], kinds: Mapping[str, str],
+                  texts: Sequence[list[str | None] | None] | None = None) -> str:
+    """``json.dumps`` of the table's row records (``[{name: value, ...}, ...]``); ``texts``:
+    the float columns' ``repr`` (None for no number), if made."""
+    if not columns or not columns[0]:
+        return "[]"
+    keys = [_json_string(str(n)) + ": " for n in names]
+    cells = [[key + v for v in (_json_cells(col, kinds.get(n, "O")) if text is None
+                                else ["null" if x is None else x for x in text])]
+             for n, key, col, text in zip(names, keys, columns, texts or [None] * len(names),
+                                          strict=True)]
+    return "[" + ", ".join(["{" + ", ".join(row) + "}" for row in zip(*cells, strict=True)]) \
+        + "]"
+
+
+def _json_cells(values: list[Any], kind: str) -> list[str]:
+    """Each plain value as :func:`json.dumps` writes it."""
+    if kind == "f":                      # finite floats or None
+        return ["null" if v is None else repr(v) for v in values]
+    if kind in "iu":
+        return [repr(v) for v in values]
+    if all(type(v) is str for v in values):
+        return [_json_string(v) for v in values]
+    out = []
+    for v in values:
+        t = type(v)
+        if t is str:
+            out.append(_json_string(v))
+        elif t is float and v == v and v not in (math.inf, -math.inf):
+            out.append(float.__repr__(v))
+        elif v is None:
+            out.append("null")
+        elif t is bool:
+            out.append("true" if v else "false")
+        elif t is int:
+            out.append(int.__repr__(v))
+        else:
+            out.append(json.dumps(v, allow_nan=False))
+    return out
 
 
 # --- CSV (tidy, long) ---------------------------------------------------------------------------
@@ -134,35 +209,96 @@ def _csv_value(value: Any) -> str:
     return str(value) if isinstance(value, int | bool) else neutralise(str(value))
 
 
-def render_csv(report: Report, plain: Plain | None = None) -> bytes:
+def _csv_specials() -> str:
+    """The characters that make :mod:`csv` quote a field in this dialect (found by asking it:
+    ``,``, ``"`` and the line end, as this Python's csv module does it)."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    found = []
+    for ch in ',"\n\r\t\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029\'\\ ':
+        buf.seek(0)
+        buf.truncate()
+        writer.writerow(["a" + ch + "b", "x"])
+        if buf.getvalue() != f"a{ch}b,x\n":
+            found.append(ch)
+    return "".join(found)
+
+
+_CSV_SPECIALS = _csv_specials()
+_CSV_QUOTE = re.compile("[" + re.escape(_CSV_SPECIALS) + "]")
+
+
+def _csv_field(text: str) -> str:
+    """A field as :func:`csv.writer` writes it here (quoted, quotes doubled, when needed)."""
+    if _CSV_SPECIALS == ',"\n':                   # (the usual set: three quick tests)
+        if "," not in text and '"' not in text and "\n" not in text:
+            return text
+    elif _CSV_QUOTE.search(text) is None:
+        return text
+    return '"' + text.replace('"', '""') + '"'
+
+
+def _csv_cells(values: list[Any], kind: str = "O") -> list[str]:
+    """:func:`_csv_value` of a column's plain values, as CSV fields (``kind``: the column's
+    dtype kind; a float column's plain values are finite floats or None)."""
+    if kind == "f":
+        return ["" if v is None else repr(v) for v in values]
+    if kind in "iu":
+        return [str(v) for v in values]
+    if all(type(v) is str for v in values):                # text (neutralised)
+        return [_csv_field("'" + v if v.startswith(FORMULA_TRIGGERS) else v) for v in values]
+    out = []
+    for v in values:
+        t = type(v)
+        if t is float:
+            out.append(repr(v) if v == v and v not in (math.inf, -math.inf) else "")
+        elif v is None:
+            out.append("")
+        elif t is int:
+            out.append(str(v))
+        else:
+            out.append(_csv_field(_csv_value(v)))
+    return out
+
+
+def render_csv(report: Report, plain: Plain | None = None,
+               texts: Mapping[str, list[list[str | None] | None]] | None = None) -> bytes:
     """Long-format tidy CSV: ``section,item,field,value``, one value a row.
 
     ``meta`` rows carry the metadata (item: the key path); each table's rows carry its cells,
     the item being the row's ``name`` (prefixed by its ``set`` where the table has one) or its
-    first column. Floats are written with ``repr`` so they parse back exactly.
+    first column. Floats are written with ``repr`` so they parse back exactly. The rows are
+    those :func:`csv.writer` writes (its quoting, ``\n`` line ends), built column by column.
     """
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(["section", "item", "field", "value"])
+    lines = ["section,item,field,value\n"]
     for key, value in _flatten(report.meta):
-        writer.writerow(["meta", neutralise(key), "value", _csv_value(value)])
-    for name, table in report.tables.items():
-        if not len(table.columns):
+        lines.append(f"meta,{_csv_field(neutralise(key))},value,"
+                     f"{_csv_field(_csv_value(value))}\n")
+    for name, table in plain_tables(report.tables).items():
+        fields = table.names
+        if not fields:
             continue
-        fields = [str(c) for c in table.columns]
-        safe_fields = [neutralise(f) for f in fields]
-        columns = plain[name] if plain else [column_values(table[c]) for c in table.columns]
+        safe_fields = [_csv_field(neutralise(f)) for f in fields]
+        columns = plain[name] if plain else table.plain()
         at = fields.index("name") if "name" in fields else 0
         prefix = columns[fields.index("set")] if "set" in fields and "name" in fields else None
-        for i, row in enumerate(zip(*columns, strict=True)):
-            item = str(row[at]) if prefix is None else f"{prefix[i]}/{row[at]}"
-            if isinstance(row[at], str) or prefix is not None:
+        kinds = table.kinds if table.columns is not None else {}
+        head = _csv_field(name)
+        starts = []
+        for i, key in enumerate(columns[at]):
+            item = str(key) if prefix is None else f"{prefix[i]}/{key}"
+            if isinstance(key, str) or prefix is not None:
                 item = neutralise(item)
-            writer.writerows([name, item, f, _csv_value(v)]
-                             for f, v in zip(safe_fields, row, strict=True))
+            starts.append(f"{head},{_csv_field(item)},")
+        floats = (texts.get(name) if texts else None) or [None] * len(fields)
+        by_column = [[f"{start}{field},{v}\n" for start, v in zip(
+            starts, (_csv_cells(col, kinds.get(f, "O")) if text is None
+                     else ["" if x is None else x for x in text]), strict=True)]
+            for f, field, col, text in zip(fields, safe_fields, columns, floats, strict=True)]
+        lines.extend([line for row in zip(*by_column, strict=True) for line in row])
     for i, note in enumerate(report.notes):
-        writer.writerow(["notes", str(i + 1), "text", neutralise(note)])
-    return _encode(buf.getvalue())
+        lines.append(f"notes,{i + 1},text,{_csv_field(neutralise(note))}\n")
+    return _encode("".join(lines))
 
 
 def render_table_csv(table: pd.DataFrame) -> bytes:
@@ -204,18 +340,48 @@ def _md_link(value: Any) -> str:
     return _md_cell(value)
 
 
-def _md_table(table: pd.DataFrame) -> str:
-    if table.empty:
+def _md_table(table: Any) -> str:
+    names, _kinds, rows = _grid(table)
+    if not names or not rows:
         return "_(none)_\n"
-    head = "| " + " | ".join(_md_cell(c) for c in table.columns) + " |"
-    rule = "|" + "|".join("---" for _ in table.columns) + "|"
-    body = ["| " + " | ".join(_md_link(v) for v in row) + " |" for row in _rows(table)]
+    head = "| " + " | ".join(_md_cell(c) for c in names) + " |"
+    rule = "|" + "|".join("---" for _ in names) + "|"
+    body = ["| " + " | ".join(_md_link(v) for v in row) + " |" for row in rows]
     return "\n".join([head, rule, *body]) + "\n"
 
 
-def _rows(table: pd.DataFrame) -> list[list[Any]]:
-    """A table's rows as lists of values (one conversion: faster than ``itertuples``)."""
-    return table.to_numpy(dtype=object).tolist()
+def _grid(table: Any) -> tuple[list[str], list[str], list[list[Any]]]:
+    """``(column names, dtype kinds, rows)`` of a DataFrame or a plain table, each value as the
+    DataFrame holds it (a float column's None as NaN), without making a DataFrame of a plain
+    table (:mod:`captive._table`)."""
+    if isinstance(table, Table) and table.columns is not None:
+        names = table.names
+        kinds = [table.kinds[n] for n in names]
+        columns = [_held(table.columns[n], k) for n, k in zip(names, kinds, strict=True)]
+        return names, kinds, [list(row) for row in zip(*columns, strict=True)]
+    frame = table.frame() if isinstance(table, Table) else table
+    return ([str(c) for c in frame.columns], [d.kind for d in frame.dtypes],
+            frame.to_numpy(dtype=object).tolist())
+
+
+def _held(values: Any, kind: str) -> list[Any]:
+    """A plain column's values as its DataFrame column holds them."""
+    if isinstance(values, np.ndarray):
+        return values.astype(float).tolist() if kind == "f" else values.tolist()
+    if kind == "f":
+        return [math.nan if v is None else float(v) for v in values]
+    if kind in "iu":
+        return [int(v) for v in values]
+    if kind == "b":
+        return [bool(v) for v in values]
+    return list(values)
+
+
+def _plain_table(report: Report, name: str) -> Any:
+    """A report's data table ``name`` as its plain table where it has one (else the
+    DataFrame): the human-readable writers read its cells without making a DataFrame."""
+    tables = report.tables
+    return tables.table(name) if isinstance(tables, TableMap) else tables[name]
 
 
 def _heading(name: str) -> str:
@@ -233,7 +399,8 @@ def _section_items(report: Report, section: Section) -> Iterable[tuple[str, Any,
     None, None)``. Every human-readable writer renders these, each in its own syntax."""
     for kind, value in section.blocks:
         if kind == "table":
-            table = report.display.get(value, report.tables.get(value))
+            table = (report.display[value] if value in report.display
+                     else _plain_table(report, value) if value in report.tables else None)
             if table is not None:
                 yield ("table", table, None if value in report.display else _heading(value))
         else:
@@ -254,8 +421,8 @@ def render_markdown(report: Report) -> bytes:
     if not report.sections:
         out += [f"- **{_md_cell(k)}**: {_md_cell(v)}" for k, v in _flatten(report.meta)]
         out.append("")
-        for name, table in report.tables.items():
-            out += [f"## {_heading(name)}\n", _md_table(table)]
+        for name in report.tables:
+            out += [f"## {_heading(name)}\n", _md_table(_plain_table(report, name))]
     else:
         for section in report.sections:
             out.append(f"## {_md_cell(section.title)}\n")
@@ -275,7 +442,7 @@ def render_markdown(report: Report) -> bytes:
         out += [f"- **{_md_cell(k)}**: {_md_cell(v)}" for k, v in _flatten(report.meta)]
         out.append("")
         for name in _appendix(report):
-            out += [f"### {_heading(name)}\n", _md_table(report.tables[name])]
+            out += [f"### {_heading(name)}\n", _md_table(_plain_table(report, name))]
     return _encode("\n".join(out).rstrip() + "\n")
 
 
@@ -315,12 +482,12 @@ def _html_cell(value: Any, cls: str) -> str:
     return f'<td class="{cls}">{_e(value)}</td>'
 
 
-def _column_classes(table: pd.DataFrame, rows: list[list[Any]]) -> list[str]:
-    """Per column: "" (numbers, right-aligned), "t" (text, left) or "t w" (long text,
-    wrapped)."""
+def _column_classes(kinds: list[str], rows: list[list[Any]]) -> list[str]:
+    """Per column (of these dtype kinds): "" (numbers, right-aligned), "t" (text, left) or
+    "t w" (long text, wrapped)."""
     out = []
-    for j, dtype in enumerate(table.dtypes):
-        if dtype.kind in "iuf":
+    for j, kind in enumerate(kinds):
+        if kind in "iuf":
             out.append("")
             continue
         texts = [_fmt(row[j]) for row in rows]
@@ -331,13 +498,13 @@ def _column_classes(table: pd.DataFrame, rows: list[list[Any]]) -> list[str]:
     return out
 
 
-def _html_table(table: pd.DataFrame) -> str:
-    if table.empty:
+def _html_table(table: Any) -> str:
+    names, kinds, values = _grid(table)
+    if not names or not values:
         return "<p><em>(none)</em></p>"
-    values = _rows(table)
-    classes = _column_classes(table, values)
+    classes = _column_classes(kinds, values)
     head = "".join(f'<th class="{k}">{_e(c)}</th>'
-                   for c, k in zip(table.columns, classes, strict=True))
+                   for c, k in zip(names, classes, strict=True))
     rows = []
     for row in values:
         cells = "".join(_html_cell(v, k) for v, k in zip(row, classes, strict=True))
@@ -388,8 +555,8 @@ def render_html(report: Report) -> bytes:
         parts += [f"<dt>{_e(k)}</dt><dd>{_e(v)}</dd>" for k, v in _flatten(report.meta)]
         parts.append("</dl>")
         parts += _html_figures(report)
-        for name, table in report.tables.items():
-            parts += [f"<h2>{_e(_heading(name))}</h2>", _html_table(table)]
+        for name in report.tables:
+            parts += [f"<h2>{_e(_heading(name))}</h2>", _html_table(_plain_table(report, name))]
         if report.notes:
             parts.append("<h2>Notes</h2><ul>" + "".join(f"<li>{_e(n)}</li>"
                                                         for n in report.notes) + "</ul>")
@@ -412,7 +579,7 @@ def render_html(report: Report) -> bytes:
     parts += [f"<dt>{_e(k)}</dt><dd>{_e(v)}</dd>" for k, v in _flatten(report.meta)]
     parts.append("</dl>")
     for name in rest:
-        parts += [f"<h3>{_e(_heading(name))}</h3>", _html_table(report.tables[name])]
+        parts += [f"<h3>{_e(_heading(name))}</h3>", _html_table(_plain_table(report, name))]
     parts.append("</details></section></main></body></html>")
     return _encode("\n".join(parts) + "\n")
 
@@ -435,15 +602,15 @@ def _tex(value: Any) -> str:
     return _TEX_RE.sub(lambda m: _TEX[m.group()], _fmt(value))
 
 
-def _tex_table(name: str, table: pd.DataFrame) -> list[str]:
-    if table.empty:
+def _tex_table(name: str, table: Any) -> list[str]:
+    names, kinds, values = _grid(table)
+    if not names or not values:
         return []
-    values = _rows(table)
-    align = "".join("r" if k == "" else "l" for k in _column_classes(table, values))
+    align = "".join("r" if k == "" else "l" for k in _column_classes(kinds, values))
     out = ["\\begin{table}[htbp]\\centering\\small",
            f"\\caption{{{_tex(_heading(name))}}}",
            f"\\begin{{tabular}}{{{align}}}", "\\toprule",
-           " & ".join(_tex(c) for c in table.columns) + " \\\\", "\\midrule"]
+           " & ".join(_tex(c) for c in names) + " \\\\", "\\midrule"]
     out += [" & ".join(_tex(v) for v in row) + " \\\\" for row in values]
     out += ["\\bottomrule", "\\end{tabular}", "\\end{table}"]
     return out
@@ -458,8 +625,8 @@ def render_latex(report: Report) -> bytes:
     meta.append("\\end{description}")
     if not report.sections:
         out += meta
-        for name, table in report.tables.items():
-            out += _tex_table(name, table)
+        for name in report.tables:
+            out += _tex_table(name, _plain_table(report, name))
     else:
         for section in report.sections:
             out.append(f"\\subsection*{{{_tex(section.title)}}}")
@@ -477,7 +644,7 @@ def render_latex(report: Report) -> bytes:
         out.append("\\subsection*{Provenance}")
         out += meta
         for name in _appendix(report):
-            out += _tex_table(name, report.tables[name])
+            out += _tex_table(name, _plain_table(report, name))
     return _encode("\n".join(out) + "\n")
 
 
@@ -501,7 +668,7 @@ def _excel_value(value: Any) -> Any:
     if isinstance(value, list):
         value = ", ".join(str(v) for v in value)
     if isinstance(value, str):
-        from openpyxl.cell.cell import ILLEGAL_CHARACTERS_RE
+        from .xlsx import ILLEGAL_CHARACTERS_RE
 
         value = ILLEGAL_CHARACTERS_RE.sub(lambda m: f"\\x{ord(m.group()):02x}",
                                           _encode(value).decode("utf-8"))
@@ -512,50 +679,30 @@ def _excel_value(value: Any) -> Any:
 
 
 def render_xlsx(report: Report) -> bytes:
-    """A workbook, one sheet per table plus ``meta``; reproducible (fixed dates)."""
-    import datetime
+    """A workbook, one sheet per table plus ``meta``; reproducible (fixed dates).
 
-    from openpyxl import Workbook
+    Written by :mod:`captive.report.xlsx` from the plain tables (the workbook openpyxl wrote,
+    part for part, in a small part of the time).
+    """
+    from .xlsx import write_workbook
 
-    wb = Workbook()
-    sheet = wb.active
     used: set[str] = set()
-    sheet.title = _sheet_name("meta", used)
-    sheet.append(["key", "value"])
-    for key, value in _flatten(report.meta):
-        sheet.append([key, _excel_value(value)])
-    for note in report.notes:
-        sheet.append(["note", _excel_value(note)])
-    for name, table in report.tables.items():
-        ws = wb.create_sheet(_sheet_name(name, used))
-        ws.append([_excel_value(str(c)) for c in table.columns])
-        for row in table.itertuples(index=False, name=None):
-            ws.append([_excel_value(v) for v in row])
-    fixed = datetime.datetime(*FIXED_DATE)
-    wb.properties.created = fixed
-    wb.properties.modified = fixed
-    wb.properties.creator = "captive"
-    raw = io.BytesIO()
-    wb.save(raw)
-    return _normalise_zip(raw.getvalue(), fixed)
+    meta_rows: list[list[Any]] = [["key", "value"]]
+    meta_rows += [[key, _excel_value(value)] for key, value in _flatten(report.meta)]
+    meta_rows += [["note", _excel_value(note)] for note in report.notes]
+    sheets = [(_sheet_name("meta", used), meta_rows)]
+    for name, table in plain_tables(report.tables).items():
+        rows = [[_excel_value(str(c)) for c in table.names]]
+        columns = [[_excel_value(v) for v in col] for col in table.plain()]
+        rows += [list(row) for row in zip(*columns, strict=True)]
+        sheets.append((_sheet_name(name, used), rows))
+    stamp = "{:04d}-{:02d}-{:02d}T{:02d}:{:02d}:{:02d}Z".format(*FIXED_DATE)
+    return write_workbook(sheets, creator="captive", application=XLSX_APPLICATION,
+                          stamp=stamp, date_time=FIXED_DATE)
 
 
-def _normalise_zip(data: bytes, fixed: Any) -> bytes:
-    """Rewrite a zip with fixed entry dates and fixed document timestamps."""
-    stamp = fixed.strftime("%Y-%m-%dT%H:%M:%SZ")
-    src = zipfile.ZipFile(io.BytesIO(data))
-    out = io.BytesIO()
-    with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as dst:
-        for info in src.infolist():
-            content = src.read(info.filename)
-            if info.filename == "docProps/core.xml":
-                content = re.sub(rb"(<dcterms:(created|modified)[^>]*>)[^<]*(</dcterms:)",
-                                 rb"\g<1>" + stamp.encode() + rb"\g<3>", content)
-            entry = zipfile.ZipInfo(info.filename, date_time=FIXED_DATE)
-            entry.compress_type = zipfile.ZIP_DEFLATED
-            entry.external_attr = 0o600 << 16
-            dst.writestr(entry, content)
-    return out.getvalue()
+#: The application the workbooks name (docProps/app.xml).
+XLSX_APPLICATION = f"captive {__import__('captive').__version__}"
 
 
 FORMATS: dict[str, tuple[str, Callable[[Report], bytes]]] = {
@@ -568,13 +715,27 @@ FORMATS: dict[str, tuple[str, Callable[[Report], bytes]]] = {
 }
 
 
-def render(report: Report, fmt: str, *, plain: Plain | None = None) -> bytes:
-    """The report in one format, as bytes (``plain``: :func:`plain_columns`, if made)."""
+def render(report: Report, fmt: str, *, plain: Plain | None = None,
+           texts: Mapping[str, list[list[str | None] | None]] | None = None) -> bytes:
+    """The report in one format, as bytes (``plain``: :func:`plain_columns`, if made;
+    ``texts``: :func:`_float_texts` of it, if made)."""
     if fmt not in FORMATS:
         raise CaptiveError(f"unknown report format {fmt!r}; use {', '.join(FORMATS)}")
     if fmt in ("json", "csv"):
-        return FORMATS[fmt][1](report, plain)  # type: ignore[call-arg]
+        return FORMATS[fmt][1](report, plain, texts)  # type: ignore[call-arg]
     return FORMATS[fmt][1](report)
+
+
+def _float_texts(report: Report, plain: Plain) -> dict[str, list[list[str | None] | None]]:
+    """Each float column's ``repr`` of its plain values (None for no number), made once for
+    the JSON and CSV writers (a float's shortest repr is what both write)."""
+    out: dict[str, list[list[str | None] | None]] = {}
+    for name, table in plain_tables(report.tables).items():
+        kinds = table.kinds if table.columns is not None else {}
+        out[name] = [[None if v is None else repr(v) for v in col]
+                     if kinds.get(f) == "f" else None
+                     for f, col in zip(table.names, plain[name], strict=True)]
+    return out
 
 
 def write_report(report: Report, directory: str | Path, stem: str,
@@ -589,7 +750,20 @@ def write_report(report: Report, directory: str | Path, stem: str,
     for fmt in formats:
         if fmt not in FORMATS:
             raise CaptiveError(f"unknown report format {fmt!r}; use {', '.join(FORMATS)}")
+    return atomic_write_many(render_files(report, directory, stem, formats), fsync=fsync,
+                             tmp_dir=tmp_dir)
+
+
+def render_files(report: Report, directory: str | Path, stem: str,
+                 formats: Iterable[str] = ("json", "csv")) -> dict[Path, bytes]:
+    """``{directory/stem.<ext>: bytes}`` of the report in each format (what
+    :func:`write_report` writes)."""
+    formats = list(formats)
+    for fmt in formats:
+        if fmt not in FORMATS:
+            raise CaptiveError(f"unknown report format {fmt!r}; use {', '.join(FORMATS)}")
     plain = plain_columns(report) if {"json", "csv"} <= set(formats) else None
-    return [atomic_write_bytes(Path(directory) / f"{stem}{FORMATS[fmt][0]}",
-                               render(report, fmt, plain=plain), fsync=fsync, tmp_dir=tmp_dir)
-            for fmt in formats]
+    texts = _float_texts(report, plain) if plain is not None else None
+    return {Path(directory) / f"{stem}{FORMATS[fmt][0]}": render(report, fmt, plain=plain,
+                                                                  texts=texts)
+            for fmt in formats}
