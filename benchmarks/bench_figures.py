@@ -26,16 +26,12 @@ import time
 import warnings
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).parent))
+from timing import best  # noqa: E402
+
 REPO = Path(__file__).resolve().parents[1]
 
 
-def _best(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def figures(repeat: int) -> None:
@@ -64,18 +60,18 @@ def figures(repeat: int) -> None:
                 campaign_figures(a)
 
         n = len(steady)
-        t_floor, t_draw = _best(floor, repeat), _best(draw, repeat)
+        t_floor, t_draw = best(floor, repeat, warm=False), best(draw, repeat, warm=False)
         print(f"campaign figure ({n} steady campaigns): {1e3 * t_draw / n:.1f} ms a campaign, "
               f"floor (its data) {1e3 * t_floor / n:.1f} ms: ratio {t_draw / t_floor:.2f}")
         pmm = [a for a in analyses if a not in steady]
         if pmm:
-            t_pmm = _best(lambda: [campaign_figures(a) for a in pmm], repeat)
+            t_pmm = best(lambda: [campaign_figures(a) for a in pmm], repeat, warm=False)
             print(f"PMM campaign figures ({len(pmm)}): {1e3 * t_pmm / len(pmm):.1f} ms a campaign")
         rows = __import__("pandas").concat([coefficient_rows(a) for a in analyses],
                                            ignore_index=True)
-        t_tables = _best(lambda: tables(rows), repeat)
+        t_tables = best(lambda: tables(rows), repeat, warm=False)
         across = tables(rows)
-        t_batch = _best(lambda: batch_figures(across), repeat)
+        t_batch = best(lambda: batch_figures(across), repeat, warm=False)
         print(f"batch figures ({len(batch_figures(across))}): {1e3 * t_batch:.1f} ms, floor "
               f"(the across-campaign tables) {1e3 * t_tables:.1f} ms: ratio "
               f"{t_batch / t_tables:.2f}")

@@ -14,24 +14,16 @@ from __future__ import annotations
 import argparse
 import sys
 import tempfile
-import time
 import warnings
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 from archive import make_archive  # noqa: E402
+from timing import best  # noqa: E402
 
 FORMATS = ("csv", "json", "md", "html", "tex", "xlsx")
 
 
-def best(f, repeat: int) -> float:
-    f()
-    times = []
-    for _ in range(repeat):
-        t0 = time.process_time()
-        f()
-        times.append(time.process_time() - t0)
-    return min(times)
 
 
 def main() -> None:

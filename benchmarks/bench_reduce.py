@@ -31,7 +31,6 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import time
 import warnings
 from pathlib import Path
 
@@ -40,6 +39,7 @@ import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).parent))
 from records import csv_record, tdms_record  # noqa: E402
+from timing import best  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -65,14 +65,6 @@ def reduce_all(folder: Path, profile: str) -> None:
     assert not reduction.skipped, reduction.skipped
 
 
-def best(f, repeat: int) -> float:
-    f()                                                      # warm: imports, file cache
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def compare(label: str, folder: Path, profile: str, floor, floor_name: str,

@@ -25,10 +25,13 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import sys
 import time
-from collections.abc import Callable
 from functools import partial
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from timing import best  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 SAMPLE = REPO / "sample_runs" / "KVLCC2-L7-self-propelled"
@@ -65,13 +68,6 @@ def advances(ships, progress=None):
             for r in turning_ensemble(ships, 35.0, duration=1000.0, progress=progress)]
 
 
-def _best(f: Callable[[], object], repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def _met(ok: bool) -> str:
@@ -93,7 +89,7 @@ def main() -> None:
     ship = kvlcc2_l7()
     base = min(floor() for _ in range(3))
     turning(ship, 35.0, duration=1000.0)                      # warm-up
-    one = _best(lambda: turning(ship, 35.0, duration=1000.0), 5)
+    one = best(lambda: turning(ship, 35.0, duration=1000.0), 5, warm=False)
     print(f"floor (10,000 RK4 steps of a 3-state linear system): {base:.4f} s")
     print(f"one 35 deg turning circle, 1,000 s at model scale: {one:.4f} s "
           f"({one / base:.2f} x floor; target < 0.2 s: {_met(one < 0.2)})")
@@ -125,16 +121,16 @@ def main() -> None:
 
     campaign_ship = ship_from_campaign(load_campaign(SAMPLE))
     imo_figures(campaign_ship)                                # warm-up
-    nominal = _best(lambda: imo_figures(campaign_ship), 5)
+    nominal = best(lambda: imo_figures(campaign_ship), 5, warm=False)
     run = partial(evaluate_imo, campaign_ship, n_samples=REPORT_SAMPLES, jobs=1,
                   progress=False, seed=0)
-    report = _best(run, 3)
+    report = best(run, 3, warm=False)
     print(f"floor: one nominal imo_figures call (2 turning circles, 2 zig-zags): {nominal:.4f} s")
     print(f"the report's IMO Monte-Carlo ({REPORT_SAMPLES} samples, nominal included, one "
           f"core): {report:.3f} s ({report / nominal:.1f} x the floor; target about 5 x: "
           f"{_met(report / nominal <= 5.5)})")
     if args.per_sample:
-        slow = _best(partial(run, vectorise=False), 1)
+        slow = best(partial(run, vectorise=False), 1, warm=False)
         print(f"the same, sample by sample: {slow:.3f} s ({slow / nominal:.1f} x the floor)")
 
 

@@ -139,21 +139,18 @@ def _without_infinite_dof(rows: Any) -> list[dict[str, Any]]:
 
 
 def _expanded_table(budget: UncertaintyBudget) -> Table:
-    def build() -> pd.DataFrame:
-        return _finite_dof(budget.coefficients.reset_index(names="name"))
-
-    rows = data_of(budget, "coefficients")
-    if rows is None or not rows:
-        return Table.from_frame(build())
-    rows = _without_infinite_dof(rows)
-    return Table.from_rows(rows, list(rows[0]), build=build)
+    return _dof_table(budget, "coefficients",
+                      lambda: _finite_dof(budget.coefficients.reset_index(names="name")))
 
 
 def _budget_table(budget: UncertaintyBudget) -> Table:
-    def build() -> pd.DataFrame:
-        return _finite_dof(budget.budget)
+    return _dof_table(budget, "budget", lambda: _finite_dof(budget.budget))
 
-    rows = data_of(budget, "budget")
+
+def _dof_table(budget: UncertaintyBudget, name: str, build: Any) -> Table:
+    """The budget's table ``name`` from its row dicts, infinite degrees of freedom as NaN
+    (``build`` makes the DataFrame, and the table when no rows are kept)."""
+    rows = data_of(budget, name)
     if rows is None or not rows:
         return Table.from_frame(build())
     rows = _without_infinite_dof(rows)
