@@ -408,6 +408,22 @@ def run_campaign(job: CampaignJob) -> CampaignOutcome:
                            files=tuple(written), seconds=time.perf_counter() - start)
 
 
+def _largest_first(jobs: Sequence[CampaignJob]) -> list[CampaignJob]:
+    """The jobs by the bytes of their campaign folders, largest first (a cheap estimate of
+    their cost, for the order a pool takes them in)."""
+    def size(job: CampaignJob) -> int:
+        total = 0
+        try:
+            for path in Path(job.path).rglob("*"):
+                if path.is_file() and not path.is_symlink():
+                    total += path.stat().st_size
+        except OSError:
+            return 0
+        return total
+
+    return sorted(jobs, key=size, reverse=True)
+
+
 def _failed(job: CampaignJob, out: Path, error: str, caught: Iterable[Any],
             start: float) -> CampaignOutcome:
     """The failure's outcome; old reports of the campaign recorded as stale, then removed."""
@@ -580,6 +596,9 @@ def refit(root: str | Path, out: str | Path, *, model: str = "inoue1981",
             for job in jobs_list:
                 record(run_campaign(job))
         else:
+            # the largest campaigns first (PMM and raw records take the longest), so that no
+            # worker is left with a long one at the end; the outcomes are sorted after
+            jobs_list = _largest_first(jobs_list)
             broken = _run_on(executor, jobs_list, record) if executor is not None \
                 else list(jobs_list)
             if broken:
