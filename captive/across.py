@@ -165,23 +165,24 @@ def regression_form_rows(campaign: Any, result: Any,
         The fit options of ``result`` (``method``, ``fixed``, ...); ``fixed`` values of terms
         a form has are held there too.
     """
-    return pd.DataFrame(regression_form_columns(campaign, result, options))
+    return pd.DataFrame(regression_form_columns(campaign, result.model, result.alpha, options))
 
 
-def regression_form_columns(campaign: Any, result: Any,
+def regression_form_columns(campaign: Any, model: str, alpha: float,
                             options: Mapping[str, Any] | None = None) -> dict[str, list[Any]]:
-    """:func:`regression_form_rows` as ``{column: values}`` (what a batch refit keeps)."""
+    """:func:`regression_form_rows` as ``{column: values}`` (what a batch refit keeps), for a
+    campaign fitted with the form ``model`` at significance ``alpha``."""
     from .fit import fit
 
     out: dict[str, list[Any]] = {}
     opts = dict(options or {})
-    for model in _regression_sets():
-        if model == result.model:
+    for other_model in _regression_sets():
+        if other_model == model:
             continue
         try:
-            form = get_model(model)
+            form = get_model(other_model)
             fixed = {k: v for k, v in dict(opts.get("fixed") or {}).items() if k in form.names}
-            other = fit(campaign, form, alpha=result.alpha, method=opts.get("method", "ols"),
+            other = fit(campaign, form, alpha=alpha, method=opts.get("method", "ols"),
                         fixed=fixed, check_inertia=False)
         except (CaptiveError, ValueError, np.linalg.LinAlgError):
             continue                    # extra rows: a form the runs cannot take gives none

@@ -45,6 +45,10 @@ class CampaignAnalysis(Brief):
     ittc : captive.ittc.ITTCPart or None
         Test conditions and the uncertainty budget (``ittc.budget.covariance``: the combined
         covariance per equation).
+    fitted : Campaign or None
+        The readings the hull coefficients are fitted to when they are not the campaign's own:
+        the hull part of a self-propelled campaign (the readings less the estimated rudder and
+        propeller forces); None otherwise.
     """
     _brief = ("campaign", "result", "formulas", "tables", "notes")
 
@@ -54,6 +58,7 @@ class CampaignAnalysis(Brief):
     tables: Mapping[str, pd.DataFrame] = field(default_factory=dict)
     notes: tuple[str, ...] = ()
     ittc: Any = None
+    fitted: Campaign | None = None
 
 
 def analyse(campaign: Campaign, model: str = "inoue1981", **fit_options: Any) -> CampaignAnalysis:
@@ -99,7 +104,8 @@ def analyse(campaign: Campaign, model: str = "inoue1981", **fit_options: Any) ->
     notes.extend(ittc.notes)
     check_tables(campaign.name, tables)
     return CampaignAnalysis(campaign=campaign, result=result, formulas=formulas, tables=tables,
-                            notes=tuple(notes), ittc=ittc)
+                            notes=tuple(notes), ittc=ittc,
+                            fitted=fitted if fitted is not campaign else None)
 
 
 def _comparison_tables(campaign: Campaign, result: FitResult,

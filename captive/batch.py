@@ -378,11 +378,17 @@ def run_campaign(job: CampaignJob) -> CampaignOutcome:
             if "html" in job.formats:
                 figures = _figures(analysis)
             rows = coefficient_table(analysis)
-            across = regression_form_columns(campaign, analysis.result, job.options)
             report = campaign_report(analysis, figures=figures, coefficients=rows,
                                      **job.report)
             rendered = render_files(report, out, stem, job.formats)
+            # the forms with published regressions, for the batch's across-campaign tables,
+            # fitted to the readings the coefficients are of, once the analysis and its
+            # report are let go (a huge campaign holds one analysis at a time)
+            hull = analysis.fitted or campaign
+            model, alpha = analysis.result.model, analysis.result.alpha
             records = {"path": [job.relative] * len(rows), **rows.lists()}
+            del analysis, report, figures, rows
+            across = regression_form_columns(hull, model, alpha, job.options)
             notes = tuple(_one_line(str(w.message)) for w in caught)
             written = [str(p) for p in rendered]
             state = {"status": "ok", "hash": digest, "name": campaign.name,

@@ -155,3 +155,28 @@ def test_interrupted_refit_leaves_no_partial_files_and_a_rerun_completes(tmp_pat
     assert len(list((out / "campaigns").glob("*/c*.json"))) == 60
     assert not (out / ".captive-tmp").exists()
     assert os.path.getsize(out / "coefficients.csv") > 0
+
+
+def test_the_regression_forms_of_a_self_propelled_campaign_are_of_its_hull_part(tmp_path):
+    """The batch's Kijima rows of a campaign with rudder runs are fitted to the same readings
+    as its coefficients: the hull part (readings less the rudder and propeller forces)."""
+    import shutil
+    import warnings
+    from pathlib import Path
+
+    from captive import load_campaign
+    from captive.across import regression_form_columns
+    from captive.analysis import analyse
+
+    src = Path(__file__).resolve().parents[1] / "sample_runs" / "KVLCC2-L7-self-propelled"
+    shutil.copytree(src, tmp_path / "in" / src.name)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        analysis = analyse(load_campaign(tmp_path / "in" / src.name))
+        summary = refit(tmp_path / "in", tmp_path / "out", formats=("json",), progress=False)
+    assert analysis.fitted is not None
+    (outcome,) = summary.outcomes
+    of_hull = regression_form_columns(analysis.fitted, "inoue1981", 0.05)
+    of_readings = regression_form_columns(analysis.campaign, "inoue1981", 0.05)
+    assert outcome.across_rows["value"] == pytest.approx(of_hull["value"], rel=1e-12)
+    assert outcome.across_rows["value"] != pytest.approx(of_readings["value"], rel=1e-6)
