@@ -613,8 +613,8 @@ def refit(root: str | Path, out: str | Path, *, model: str = "inoue1981",
         bar.close()
         outcomes = sorted(outcomes + done, key=lambda o: o.relative)
         coefficients, failures = _batch_tables(outcomes)
-        extra = [pd.DataFrame(o.across_rows) for o in outcomes
-                 if o.status != "failed" and o.across_rows]
+        extra = _across_rows([o.across_rows for o in outcomes
+                              if o.status != "failed" and o.across_rows])
         analyses = _across_campaigns(coefficients, {form.name: form}, extra)
         ignored = [{"path": o.relative, "reason": o.error} for o in outcomes
                    if o.status == "ignored"]
@@ -793,6 +793,17 @@ def _batch_tables(outcomes: Sequence[CampaignOutcome]) -> tuple[pd.DataFrame, pd
     failures = pd.DataFrame([{"path": o.relative, "error": o.error} for o in outcomes
                              if o.status == "failed"], columns=["path", "error"])
     return coefficients, failures
+
+
+def _across_rows(parts: Sequence[Mapping[str, list[Any]]]) -> list[pd.DataFrame]:
+    """The campaigns' rows of the regression forms as DataFrames: one made from the joined
+    columns where every campaign has the same columns (a DataFrame a campaign otherwise)."""
+    if not parts:
+        return []
+    names = list(parts[0])
+    if any(list(p) != names for p in parts):
+        return [pd.DataFrame(p) for p in parts]
+    return [pd.DataFrame({n: [v for p in parts for v in p[n]] for n in names})]
 
 
 def _across_campaigns(coefficients: pd.DataFrame,
