@@ -128,7 +128,8 @@ def criterion_interval(result: FitResult, mass_prime: float | None,
             up[name] += h
             down[name] -= h
             grad[j] = (criterion(up) - criterion(down)) / (2 * h)
-        sub = np.asarray(cov, dtype=float)[np.ix_(where, where)]
+        # column-major, as the DataFrame gave it: the product rounds the same to the last bit
+        sub = np.asfortranarray(np.asarray(cov, dtype=float)[np.ix_(where, where)])
         var = float(grad @ sub @ grad)
         if var > 0:
             parts.append(math.sqrt(var))
