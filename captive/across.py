@@ -383,14 +383,18 @@ def k_regression(table: pd.DataFrame, *, alpha: float = 0.05,
         sub = data[data["name"] == name]
         if sub.empty:
             continue
-        groups = [(str(s), g) for s, g in sub.groupby("ship", sort=True)] + [("all", sub)]
-        for group, g in groups + [(WITHIN_SHIPS, sub)]:
+        k = sub["k"].to_numpy(float)
+        value = sub["value"].to_numpy(float)
+        ship = sub["ship"].astype(str).to_numpy()
+        # a line a ship (in the ships' sorted order, as groupby gives them), over all ships,
+        # and one slope within ships; each group's runs in the table's order
+        groups = [(s, ship == s) for s in sorted(set(ship.tolist()))] + [("all", None)]
+        for group, rows_of in groups + [(WITHIN_SHIPS, None)]:
             if group == WITHIN_SHIPS:
-                line = _within_line(g["k"].to_numpy(float), g["value"].to_numpy(float),
-                                    g["ship"].astype(str).to_numpy(), alpha)
+                line = _within_line(k, value, ship, alpha)
             else:
-                line = _line(g["k"].to_numpy(float), g["value"].to_numpy(float), alpha,
-                             regressor="k", what=f"{name} against k ({group})")
+                x, y = (k, value) if rows_of is None else (k[rows_of], value[rows_of])
+                line = _line(x, y, alpha, regressor="k", what=f"{name} against k ({group})")
             paper = math.nan
             if name == "Yb" and group != "all":
                 paper = PAPER_K_SLOPES["Yb"]

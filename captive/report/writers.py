@@ -55,6 +55,21 @@ def _encode(text: str) -> bytes:
 _FLOAT_TEXT: dict[float, str] = {}   # format_number of each float met (tables repeat them)
 
 
+def _escaper(escape: Callable[[str], str]) -> Callable[[str], str]:
+    """``escape``, each distinct text escaped once (report tables repeat their texts)."""
+    done: dict[str, str] = {}
+
+    def escaped(text: str) -> str:
+        out = done.get(text)
+        if out is None:
+            if len(done) > 100_000:
+                done.clear()
+            out = done[text] = escape(text)
+        return out
+
+    return escaped
+
+
 def _fmt(value: Any) -> str:
     """A cell as text for the human-readable formats: four significant digits
     (:func:`captive.report._display.format_number`); a (text, address) link as its text."""
@@ -328,7 +343,10 @@ _MD_RE = re.compile("|".join(re.escape(k) for k in _MD_ESCAPES))
 def _md_cell(value: Any) -> str:
     """Text for Markdown: no HTML (``& < >`` as entities), no links or images (``[ ]``
     escaped, so ``javascript:`` can never be a target), no code spans, table pipes escaped."""
-    return _MD_RE.sub(lambda m: _MD_ESCAPES[m.group()], _fmt(value))
+    return _md_escape(_fmt(value))
+
+
+_md_escape = _escaper(lambda text: _MD_RE.sub(lambda m: _MD_ESCAPES[m.group()], text))
 
 
 def _md_link(value: Any) -> str:
@@ -470,7 +488,10 @@ _NUMERIC = re.compile("^[\\s0-9.,\u00b1\u00d7\u2070-\u209f\u00b9\u00b2\u00b3\u22
 
 
 def _e(value: Any) -> str:
-    return html.escape(_fmt(value), quote=True)
+    return _html_escape(_fmt(value))
+
+
+_html_escape = _escaper(lambda text: html.escape(text, quote=True))
 
 
 def _html_cell(value: Any, cls: str) -> str:
@@ -599,7 +620,10 @@ _TEX_RE = re.compile("|".join(re.escape(k) for k in _TEX))
 
 
 def _tex(value: Any) -> str:
-    return _TEX_RE.sub(lambda m: _TEX[m.group()], _fmt(value))
+    return _tex_escape(_fmt(value))
+
+
+_tex_escape = _escaper(lambda text: _TEX_RE.sub(lambda m: _TEX[m.group()], text))
 
 
 def _tex_table(name: str, table: Any) -> list[str]:
