@@ -14,7 +14,7 @@ from numpy.testing import assert_allclose
 
 import captive
 from captive.cli import main
-from captive.errors import CampaignError, RecordError
+from captive.errors import CampaignError, ConditionsWarning, RecordError
 from captive.io import read_table
 from captive.io.profile import profile_from_dict
 from captive.reduce import reduce_directory
@@ -58,7 +58,8 @@ def write_campaign(root: Path, profile: str = "example_kgf_csv") -> Path:
 
 
 def test_load_campaign_reduces_raw_records(tmp_path):
-    camp = captive.load_campaign(write_campaign(tmp_path / "c"))
+    with pytest.warns(ConditionsWarning, match="Froude number"):   # the demo runs at Fn 0.24
+        camp = captive.load_campaign(write_campaign(tmp_path / "c"))
     runs = camp.runs
     assert camp.n_runs == 6 and camp.has_rat
     assert {"Y_se", "N_se", "X_se", "flags", "window_start"} <= set(runs.columns)
@@ -75,9 +76,11 @@ def test_load_campaign_with_a_local_profile_file(tmp_path):
     root = write_campaign(tmp_path / "c", profile="tank.toml")
     text = (REPO / "captive" / "profiles" / "example_kgf_csv.toml").read_text()
     (root / "tank.toml").write_text(text.replace("x_sway_fore = 0.8", "x_sway_fore = 0.9"))
-    local = captive.load_campaign(root)
+    with pytest.warns(ConditionsWarning, match="Froude number"):
+        local = captive.load_campaign(root)
     (root / "campaign.toml").write_text(TOML.format(profile="example_kgf_csv"))
-    shipped = captive.load_campaign(root)
+    with pytest.warns(ConditionsWarning, match="Froude number"):
+        shipped = captive.load_campaign(root)
     # same gauges, the fore gauge 0.1 m further forward: N grows by 0.1 m x Y_fore
     assert not np.allclose(local.runs["N"], shipped.runs["N"])
     assert_allclose(local.runs["Y"], shipped.runs["Y"])
@@ -139,7 +142,8 @@ def test_cli_reduce_errors_are_one_line(tmp_path, capsys):
 def test_reduce_directory_api_matches_campaign(tmp_path):
     root = write_campaign(tmp_path / "c")
     table = reduce_directory(root / "raw", "example_kgf_csv", length=2.5).table
-    camp = captive.load_campaign(root)
+    with pytest.warns(ConditionsWarning, match="Froude number"):
+        camp = captive.load_campaign(root)
     assert_allclose(camp.runs.loc[table["run"], "Y"].to_numpy(), table["Y"].to_numpy())
 
 
