@@ -415,16 +415,22 @@ def run_campaign(job: CampaignJob) -> CampaignOutcome:
 
 
 def _largest_first(jobs: Sequence[CampaignJob]) -> list[CampaignJob]:
-    """The jobs by the bytes of their campaign folders, largest first (a cheap estimate of
-    their cost, for the order a pool takes them in)."""
+    """The jobs by the bytes of the files each campaign reads (:func:`_campaign_inputs`),
+    largest first: a cheap estimate of their cost, for the order a pool takes them in."""
     def size(job: CampaignJob) -> int:
         total = 0
-        try:
-            for path in Path(job.path).rglob("*"):
-                if path.is_file() and not path.is_symlink():
-                    total += path.stat().st_size
-        except OSError:
-            return 0
+        for _, source in _campaign_inputs(Path(job.path)):
+            if isinstance(source, bytes):
+                total += len(source)
+                continue
+            try:
+                if source.is_file():
+                    total += source.stat().st_size
+                elif source.is_dir():
+                    for dirpath, _, names in os.walk(source):
+                        total += sum(os.stat(os.path.join(dirpath, n)).st_size for n in names)
+            except OSError:
+                pass                    # unreadable: the refit reports it; it sorts as empty
         return total
 
     return sorted(jobs, key=size, reverse=True)

@@ -1,17 +1,23 @@
 import csv
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
 import time
+import warnings
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from pathlib import Path
 
 import openpyxl
 import pandas as pd
 import pytest
 import synth
 
+from captive import load_campaign
+from captive.across import regression_form_columns
+from captive.analysis import analyse
 from captive.batch import refit
 from captive.cli import main
 
@@ -160,14 +166,6 @@ def test_interrupted_refit_leaves_no_partial_files_and_a_rerun_completes(tmp_pat
 def test_the_regression_forms_of_a_self_propelled_campaign_are_of_its_hull_part(tmp_path):
     """The batch's Kijima rows of a campaign with rudder runs are fitted to the same readings
     as its coefficients: the hull part (readings less the rudder and propeller forces)."""
-    import shutil
-    import warnings
-    from pathlib import Path
-
-    from captive import load_campaign
-    from captive.across import regression_form_columns
-    from captive.analysis import analyse
-
     src = Path(__file__).resolve().parents[1] / "sample_runs" / "KVLCC2-L7-self-propelled"
     shutil.copytree(src, tmp_path / "in" / src.name)
     with warnings.catch_warnings():

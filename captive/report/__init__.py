@@ -223,18 +223,10 @@ def campaign_report(analysis: CampaignAnalysis, *,
     title = f"{c.name}: ship {c.ship.name}, {c.condition.label or 'condition'}, model {r.model}"
     from ._layout import campaign_layout
 
-    # the sections and display tables only the human-readable formats read: made when first
-    # read (a JSON+CSV refit never makes them, nor the DataFrames they are made from)
-    made: list[Any] = []
-
-    def layout(part: int) -> Any:
-        if not made:
-            made.extend(campaign_layout(analysis, meta, tables, bool(figures)))
-        return made[part]
-
     return Report(kind="campaign", title=title, meta=meta, tables=tables,
                   notes=analysis.notes, figures=dict(figures or {}),
-                  sections=deferred(lambda: layout(0)), display=deferred(lambda: layout(1)))
+                  **_deferred_layout(lambda: campaign_layout(analysis, meta, tables,
+                                                             bool(figures))))
 
 
 def batch_report(coefficients: pd.DataFrame, failures: pd.DataFrame,
@@ -266,14 +258,22 @@ def batch_report(coefficients: pd.DataFrame, failures: pd.DataFrame,
 
     if ignored:                         # folders not refitted (symlink aliases, unreadable)
         meta["ignored"] = [dict(i) for i in ignored]
-    made: list[Any] = []                # made when a human-readable format reads them
-
-    def layout(part: int) -> Any:
-        if not made:
-            made.extend(batch_layout(coefficients, failures, dict(analyses or {}), meta,
-                                     dict(links or {}), dict(files or {}), bool(figures)))
-        return made[part]
-
     return Report(kind="batch", title=title, meta=meta, tables=tables,
-                  figures=dict(figures or {}), sections=deferred(lambda: layout(0)),
-                  display=deferred(lambda: layout(1)), provenance=())
+                  figures=dict(figures or {}), provenance=(),
+                  **_deferred_layout(lambda: batch_layout(
+                      coefficients, failures, dict(analyses or {}), meta, dict(links or {}),
+                      dict(files or {}), bool(figures))))
+
+
+def _deferred_layout(make: Any) -> dict[str, Any]:
+    """``sections`` and ``display`` of a report, made by ``make()`` when a human-readable
+    format first reads either (a JSON+CSV report never makes them, nor the DataFrames they are
+    made from)."""
+    made: list[Any] = []
+
+    def part(i: int) -> Any:
+        if not made:
+            made.extend(make())
+        return made[i]
+
+    return {"sections": deferred(lambda: part(0)), "display": deferred(lambda: part(1))}

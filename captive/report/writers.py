@@ -52,22 +52,23 @@ def _encode(text: str) -> bytes:
     return text.encode("utf-8", errors="backslashreplace")
 
 
-_FLOAT_TEXT: dict[float, str] = {}   # format_number of each float met (tables repeat them)
+def _once(make: Callable[[Any], str]) -> Callable[[Any], str]:
+    """``make``, each distinct value's text made once (report tables repeat their numbers and
+    texts); at most 100,000 kept."""
+    done: dict[Any, str] = {}
 
-
-def _escaper(escape: Callable[[str], str]) -> Callable[[str], str]:
-    """``escape``, each distinct text escaped once (report tables repeat their texts)."""
-    done: dict[str, str] = {}
-
-    def escaped(text: str) -> str:
-        out = done.get(text)
+    def once(value: Any) -> str:
+        out = done.get(value)
         if out is None:
             if len(done) > 100_000:
                 done.clear()
-            out = done[text] = escape(text)
+            out = done[value] = make(value)
         return out
 
-    return escaped
+    return once
+
+
+_float_text = _once(format_number)      # for floats only (an int may print otherwise)
 
 
 def _fmt(value: Any) -> str:
@@ -77,12 +78,7 @@ def _fmt(value: Any) -> str:
     if kind is str:
         return value
     if kind is float:
-        text = _FLOAT_TEXT.get(value)
-        if text is None:
-            if len(_FLOAT_TEXT) > 100_000:
-                _FLOAT_TEXT.clear()
-            text = _FLOAT_TEXT[value] = format_number(value)
-        return text
+        return _float_text(value)
     if value is None:
         return ""
     if isinstance(value, tuple) and len(value) == 2 and isinstance(value[1], str):
@@ -346,7 +342,7 @@ def _md_cell(value: Any) -> str:
     return _md_escape(_fmt(value))
 
 
-_md_escape = _escaper(lambda text: _MD_RE.sub(lambda m: _MD_ESCAPES[m.group()], text))
+_md_escape = _once(lambda text: _MD_RE.sub(lambda m: _MD_ESCAPES[m.group()], text))
 
 
 def _md_link(value: Any) -> str:
@@ -491,7 +487,7 @@ def _e(value: Any) -> str:
     return _html_escape(_fmt(value))
 
 
-_html_escape = _escaper(lambda text: html.escape(text, quote=True))
+_html_escape = _once(lambda text: html.escape(text, quote=True))
 
 
 def _html_cell(value: Any, cls: str) -> str:
@@ -623,7 +619,7 @@ def _tex(value: Any) -> str:
     return _tex_escape(_fmt(value))
 
 
-_tex_escape = _escaper(lambda text: _TEX_RE.sub(lambda m: _TEX[m.group()], text))
+_tex_escape = _once(lambda text: _TEX_RE.sub(lambda m: _TEX[m.group()], text))
 
 
 def _tex_table(name: str, table: Any) -> list[str]:
