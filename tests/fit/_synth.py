@@ -13,6 +13,22 @@ from captive.campaign import Campaign, LoadCondition, Ship
 
 RHO, L, B, D, U = 1000.0, 2.5, 0.408, 0.171, 0.3
 
+#: The campaign.toml of a synthetic campaign (``TOML.format(name=...)``), readings free of
+#: inertia as the generator writes them.
+TOML = f"""name = "{{name}}"
+[ship]
+name = "H"
+L = {L}
+B = {B}
+[condition]
+d_m = {D}
+C_B = 0.8
+[water]
+rho = {RHO}
+[records]
+inertia_corrected = true
+"""
+
 TRUTH = {
     "inoue1981": {"Yb": 0.40, "Yr": 0.08, "Ybb": 1.10, "Ybr": 0.35, "Yrr": 0.04,
                   "Nb": 0.14, "Nr": 0.055, "Nrr": -0.03, "Nrrb": -0.25, "Nbbr": -0.60},

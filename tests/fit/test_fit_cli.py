@@ -9,21 +9,7 @@ import pytest
 from captive.cli import main
 from captive.models import MODELS
 
-from ._synth import RHO, B, D, L, make_runs
-
-TOML = f"""name = "synthetic"
-[ship]
-name = "H"
-L = {L}
-B = {B}
-[condition]
-d_m = {D}
-C_B = 0.8
-[water]
-rho = {RHO}
-[records]
-inertia_corrected = true
-"""
+from ._synth import TOML, make_runs
 
 SHAPE = {"campaign", "model", "n_runs", "coefficients", "diagnostics"}
 
@@ -33,7 +19,7 @@ def campaign_dir(tmp_path):
     def _write(model="mmg_cubic", **kwargs):
         path = tmp_path / model
         path.mkdir(exist_ok=True)
-        (path / "campaign.toml").write_text(TOML, encoding="utf-8")
+        (path / "campaign.toml").write_text(TOML.format(name="synthetic"), encoding="utf-8")
         make_runs(model, noise=0.002, seed=1, **kwargs).to_csv(path / "runs.csv", index=False)
         return path
     return _write

@@ -18,7 +18,7 @@ from captive.compare import compare
 from captive.fit import determinable_terms
 from captive.selection import compare_models
 
-from ._synth import OTT_DEG, RHO, TRUTH, B, D, L, make_campaign, make_runs
+from ._synth import OTT_DEG, TOML, TRUTH, make_campaign, make_runs
 
 # static drift at several beta, and yaw runs at beta = 0 at four |r'| of both signs
 DRIFT_AND_YAW = [("OTT", b, 0.0) for b in OTT_DEG] + [
@@ -87,19 +87,6 @@ def test_compare_models_says_when_one_form_only_could_be_fitted():
         compare_models(campaign, ["linear"], fixed={"Xyz": 1.0})
 
 
-TOML = f"""name = "{{name}}"
-[ship]
-name = "H"
-L = {L}
-B = {B}
-[condition]
-d_m = {D}
-C_B = 0.8
-[water]
-rho = {RHO}
-[records]
-inertia_corrected = true
-"""
 
 
 def _write(folder, name="drift-yaw", model="kijima1990"):
