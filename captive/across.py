@@ -577,17 +577,19 @@ def nonlinear_derivatives(rows: pd.DataFrame, *, even_keel_only: bool = True,
                  "stderr", "ci_low", "ci_high"]].copy()
     for label, key in PARAMETERS.items():
         table[label] = np.asarray(hull[key], dtype=float)
-    parameter, value = [], []
+    parameter = np.full(len(table), "", dtype=object)
+    value = np.full(len(table), math.nan)
     published = {s: np.full(len(table), math.nan) for s in sets.values()}
-    for i, (m, n) in enumerate(zip(table["model"], table["name"], strict=True)):
+    model, name = table["model"].to_numpy(), table["name"].to_numpy()
+    for m, n in dict.fromkeys(zip(model, name, strict=True)):    # each derivative at once
         p, poly = regressions.get(m, {}).get(n, ("", ()))
-        parameter.append(p)
-        x = float(table[p].iloc[i]) if p else math.nan
-        value.append(x)
         if p:
-            published[sets[m]][i] = float(np.polyval(poly, x))
-    table["parameter"] = parameter
-    table["parameter_value"] = np.asarray(value, dtype=float)
+            at = (model == m) & (name == n)
+            parameter[at] = p
+            value[at] = table[p].to_numpy(float)[at]
+            published[sets[m]][at] = np.polyval(poly, value[at])
+    table["parameter"] = list(parameter)
+    table["parameter_value"] = value
     for s, v in published.items():
         table[s] = v
     return table[columns]

@@ -697,14 +697,19 @@ def _read_runs_csv(path: Path) -> tuple[pd.DataFrame, int]:
         _check_duplicate_columns([c.strip() for c in header], f"{path}: line {comments + 1}")
         options = dict(keep_default_na=False, skipinitialspace=True, skiprows=comments,
                        encoding="utf-8-sig")
-        # Fast path: the numeric columns parse as numbers. Anything else (an empty cell, a
-        # word) is read again as text, so that validation can quote the cell as written.
-        # (run and test as object: the text as read, without making pandas string arrays)
-        frame = pd.read_csv(path, dtype={"run": object, "test": object}, **options)
-        if not all(c in frame.columns and pd.api.types.is_numeric_dtype(frame[c])
-                   and np.isfinite(frame[c].to_numpy(dtype=float)).all()
-                   for c in NUMERIC_COLUMNS):
+        # Fast path: the numeric columns parse as numbers, run and test as text. Anything
+        # else (an empty cell or a word among numbers; run ids that look like numbers) is read
+        # again, as text where it must be quoted as written. (Letting pandas infer the types
+        # and checking them is quicker than naming the text columns' dtype.)
+        frame = pd.read_csv(path, **options)
+        kinds = {c: t.kind for c, t in zip(frame.columns, frame.dtypes, strict=True)}
+        if not all(kinds.get(c) in ("f", "i", "u", "b") for c in NUMERIC_COLUMNS) or not all(
+                np.isfinite(frame[c].to_numpy(dtype=float)).all()
+                for c in NUMERIC_COLUMNS if kinds[c] == "f"):
             frame = pd.read_csv(path, dtype=str, **options)
+        elif kinds.get("run", "O") != "O" or kinds.get("test", "O") != "O":
+            # (run and test as object: the text as read, not pandas string arrays)
+            frame = pd.read_csv(path, dtype={"run": object, "test": object}, **options)
     except pd.errors.EmptyDataError:
         raise CampaignError(f"{path}: empty file (expected a header row "
                             f"{','.join(REQUIRED_COLUMNS)} and one row a run)") from None

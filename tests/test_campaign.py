@@ -203,3 +203,14 @@ def test_nominal_levels_group_reduced_yaw_rates_and_keep_zero_apart():
                              0.8])
     assert len(set(levels)) == 5
     assert_allclose(nominal_levels([0.2, 0.4, 0.6], 0.02), [0.2, 0.4, 0.6])   # untouched
+
+
+@pytest.mark.parametrize("ids", [["001", "002", "010"], ["1", "2", "3"], ["True", "False", "x"],
+                                 ["1.50", "2", "3"]])
+def test_run_ids_that_look_like_numbers_keep_their_text(tmp_path, ids):
+    # the fast read lets pandas infer the types; ids it takes for numbers are read again as text
+    table = synth.runs().iloc[:3].copy()
+    table["run"] = ids
+    c = load_campaign(synth.write(tmp_path / "ids", table))
+    assert list(c.runs.index) == ids
+    assert list(c.column("run")) == ids

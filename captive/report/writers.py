@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .._plain import column_values
+from .._plain import _is_missing, column_values
 from .._table import Table, TableMap, plain_tables
 from ..atomic import atomic_write_many
 from ..errors import CaptiveError
@@ -316,17 +316,42 @@ def render_table_csv(table: pd.DataFrame) -> bytes:
     """A plain wide CSV of one table (the batch's tidy coefficient table).
 
     Text cells and column names a spreadsheet would evaluate are neutralised
-    (:func:`neutralise`); numbers that are not finite are empty cells.
+    (:func:`neutralise`); numbers that are not finite are empty cells. The bytes are those of
+    ``DataFrame.to_csv(index=False, lineterminator="\n")`` (floats as ``repr``, which is
+    numpy's ``astype(str)``), built from the columns' values without copying the frame.
     """
-    out = table.copy()
-    out.columns = [neutralise(str(c)) for c in table.columns]
-    for j, column in enumerate(out.columns):
-        values = out.iloc[:, j]
-        if pd.api.types.is_float_dtype(values):
-            out.iloc[:, j] = values.where(np.isfinite(values.to_numpy(dtype=float)))
-        elif not pd.api.types.is_numeric_dtype(values) or pd.api.types.is_bool_dtype(values):
-            out[column] = [neutralise(v) if isinstance(v, str) else v for v in values]
-    return _encode(out.to_csv(index=False, lineterminator="\n"))
+    columns = []
+    for j in range(table.shape[1]):
+        values = table.iloc[:, j]
+        kind = values.dtype.kind
+        if kind == "f":
+            columns.append(["" if v != v or v in (math.inf, -math.inf) else repr(v)
+                            for v in values.tolist()])
+        elif kind in "iu":
+            columns.append([str(v) for v in values.tolist()])
+        else:                                   # text, bool, objects
+            cells = values.tolist()
+            if all(type(v) is str for v in cells):      # text repeats: each distinct one once
+                text = {v: neutralise(v) for v in dict.fromkeys(cells)}
+                columns.append([text[v] for v in cells])
+            else:
+                columns.append([_table_cell(v) for v in cells])
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow([neutralise(str(c)) for c in table.columns])
+    writer.writerows(zip(*columns, strict=True))
+    return _encode(buffer.getvalue())
+
+
+def _table_cell(value: Any) -> str:
+    """A cell of a text or object column as :func:`render_table_csv` writes it."""
+    if type(value) is str:
+        return neutralise(value)
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return ""
+    if _is_missing(value):
+        return ""
+    return str(value)
 
 
 # --- Markdown -----------------------------------------------------------------------------------
