@@ -337,7 +337,10 @@ def _write_state(path: Path, state: Mapping[str, Any], tmp_dir: str) -> None:
 
 
 def _state_bytes(state: Mapping[str, Any]) -> bytes:
-    return json.dumps(to_plain(state), allow_nan=False).encode()
+    try:            # a state is plain as a rule: the C encoder alone, which refuses the rest
+        return json.dumps(state, allow_nan=False).encode()
+    except (TypeError, ValueError):                      # numpy values, NaN: made plain
+        return json.dumps(to_plain(state), allow_nan=False).encode()
 
 
 def run_campaign(job: CampaignJob) -> CampaignOutcome:
@@ -415,22 +418,22 @@ def run_campaign(job: CampaignJob) -> CampaignOutcome:
 
 
 def _largest_first(jobs: Sequence[CampaignJob]) -> list[CampaignJob]:
-    """The jobs by the bytes of the files each campaign reads (:func:`_campaign_inputs`),
-    largest first: a cheap estimate of their cost, for the order a pool takes them in."""
+    """The jobs by the bytes in each campaign's folder (its files and subfolders), largest
+    first: a cheap estimate of their cost, for the order a pool takes them in.
+
+    A stat a file, no ``campaign.toml`` parsed (this runs before the pool starts): records
+    kept outside the campaign's folder are not counted, which only changes the order.
+    """
     def size(job: CampaignJob) -> int:
         total = 0
-        for _, source in _campaign_inputs(Path(job.path)):
-            if isinstance(source, bytes):
-                total += len(source)
-                continue
-            try:
-                if source.is_file():
-                    total += source.stat().st_size
-                elif source.is_dir():
-                    for dirpath, _, names in os.walk(source):
-                        total += sum(os.stat(os.path.join(dirpath, n)).st_size for n in names)
-            except OSError:
-                pass                    # unreadable: the refit reports it; it sorts as empty
+        for dirpath, subfolders, names in os.walk(job.path):
+            subfolders[:] = [d for d in subfolders if not d.startswith(".") and not
+                             os.path.exists(os.path.join(dirpath, d, "campaign.toml"))]
+            for name in names:
+                try:
+                    total += os.stat(os.path.join(dirpath, name)).st_size
+                except OSError:
+                    pass                # unreadable: the refit reports it
         return total
 
     return sorted(jobs, key=size, reverse=True)

@@ -178,3 +178,23 @@ def test_the_regression_forms_of_a_self_propelled_campaign_are_of_its_hull_part(
     of_readings = regression_form_columns(analysis.campaign, "inoue1981", 0.05)
     assert outcome.across_rows["value"] == pytest.approx(of_hull["value"], rel=1e-12)
     assert outcome.across_rows["value"] != pytest.approx(of_readings["value"], rel=1e-6)
+
+
+def test_a_pool_takes_the_largest_campaigns_first(tmp_path):
+    # the order comes from the bytes in each campaign's folder (raw records in a subfolder
+    # count; a campaign nested inside another is not counted in it)
+    from captive.batch import CampaignJob, _largest_first
+
+    for name in ("small", "raw", "big"):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "campaign.toml").write_text("x")
+    (tmp_path / "small" / "runs.csv").write_bytes(b"x" * 10)
+    (tmp_path / "big" / "runs.csv").write_bytes(b"x" * 3000)
+    (tmp_path / "raw" / "records").mkdir()
+    (tmp_path / "raw" / "records" / "r1.csv").write_bytes(b"x" * 5000)
+    (tmp_path / "small" / "nested").mkdir()                 # another campaign, inside
+    (tmp_path / "small" / "nested" / "campaign.toml").write_text("x")
+    (tmp_path / "small" / "nested" / "runs.csv").write_bytes(b"x" * 9000)
+    jobs = [CampaignJob(str(tmp_path / n), n, "", "inoue1981", ("json",), False, "")
+            for n in ("small", "raw", "big")]
+    assert [j.relative for j in _largest_first(jobs)] == ["raw", "big", "small"]
