@@ -563,7 +563,8 @@ def nonlinear_derivatives(rows: pd.DataFrame, *, even_keel_only: bool = True,
         except CaptiveError:
             continue
         names |= {(m, n) for n in _nonlinear_names(form)}
-    keep = np.array([(m, n) in names for m, n in zip(rows["model"], rows["name"], strict=True)],
+    keep = np.array([(m, n) in names for m, n in zip(rows["model"].tolist(),
+                                                      rows["name"].tolist(), strict=True)],
                     dtype=bool)
     if even_keel_only:
         keep &= (rows["trim"] == 0).to_numpy()
@@ -666,14 +667,15 @@ def trim_ratios(table: pd.DataFrame) -> pd.DataFrame:
     columns = ["ship", "campaign", "even_keel", "trim_ratio", "name", "value", "even_value",
                "ratio", "ratio_stderr", "eq_4_22", "eq_4_22_formula_lb", "kijima1990"]
     data = table[table["name"].isin(LINEAR_NAMES)]
-    theory = ({(r.campaign, r.name): float(r.formula_slender_body)
-               for r in data.itertuples(index=False)}
+    keys = list(zip(data["campaign"].tolist(), data["name"].tolist(), strict=True))
+    theory = ({k: float(v) for k, v in zip(keys, data["formula_slender_body"].tolist(),
+                                           strict=True)}
               if "formula_slender_body" in data.columns else None)
     if theory is not None:
         columns.append("slender_body")
     columns.append("l_b")
-    values = {(r.campaign, r.name): (float(r.value), float(r.stderr))
-              for r in data.itertuples(index=False)}
+    values = {k: (float(v), float(s)) for k, v, s in zip(
+        keys, data["value"].tolist(), data["stderr"].tolist(), strict=True)}
     camps = data.drop_duplicates("campaign").set_index("campaign", drop=False)
     even_keel = camps[camps["trim"] == 0]
     rows = []
