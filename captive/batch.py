@@ -607,6 +607,7 @@ def refit(root: str | Path, out: str | Path, *, model: str = "inoue1981",
             if callable(progress):
                 progress(outcome, len(done), total)
 
+        pool = None               # this refit's own pool, kept for the batch reports
         if executor is None and (jobs <= 1 or total <= 1):
             for job in jobs_list:
                 record(run_campaign(job))
@@ -617,8 +618,9 @@ def refit(root: str | Path, out: str | Path, *, model: str = "inoue1981",
             broken = _run_on(executor, jobs_list, record) if executor is not None \
                 else list(jobs_list)
             if broken:
-                _run_own_pool(broken, max(jobs, 1) if executor is None else max(jobs, 2),
-                              Path(tmp), record)
+                pool = _run_own_pool(broken, max(jobs, 1) if executor is None
+                                     else max(jobs, 2), Path(tmp), record,
+                                     keep=executor is None)
         bar.close()
         outcomes = sorted(outcomes + done, key=lambda o: o.relative)
         coefficients, failures = _batch_tables(outcomes)
@@ -631,8 +633,12 @@ def refit(root: str | Path, out: str | Path, *, model: str = "inoue1981",
                              f"{Path(j.out_dir).name}.html" for j in jobs_list}
         reported = {o.relative for o in outcomes if o.status in ("ok", "skipped")}
         links = {k: v for k, v in links.items() if k in reported} if "html" in formats else {}
-        files = _write_batch(out, coefficients, failures, analyses, formats, str(tmp), ignored,
-                             links)
+        try:
+            files = _write_batch(out, coefficients, failures, analyses, formats, str(tmp),
+                                 ignored, links, pool)
+        finally:
+            if pool is not None:
+                pool.shutdown(wait=True, cancel_futures=True)
         shutil.rmtree(tmp, ignore_errors=True)
     return RefitSummary(outcomes=tuple(outcomes), coefficients=coefficients, failures=failures,
                         files=tuple(files), seconds=time.perf_counter() - start)
@@ -713,18 +719,27 @@ def _run_on(executor: Executor, jobs_list: Sequence[CampaignJob],
 
 
 def _run_own_pool(jobs_list: Sequence[CampaignJob], jobs: int, tmp: Path,
-                  record: Callable[[CampaignOutcome], None]) -> None:
-    """Run the jobs on a process pool of this refit's own, rebuilt whenever a worker dies."""
+                  record: Callable[[CampaignOutcome], None],
+                  keep: bool = False) -> ProcessPoolExecutor | None:
+    """Run the jobs on a process pool of this refit's own, rebuilt whenever a worker dies.
+
+    ``keep``: return the pool, whole, when the last jobs ran on it without a worker dying (the
+    caller shuts it down); else None.
+    """
     pending = list(jobs_list)
     while pending:
         pool = ProcessPoolExecutor(max_workers=min(jobs, len(pending)),
                                    initializer=_worker_init)
         try:
             broken = _run_on(pool, pending, record)
-        finally:
+        except BaseException:
             pool.shutdown(wait=True, cancel_futures=True)
+            raise
+        if not broken and keep:
+            return pool
+        pool.shutdown(wait=True, cancel_futures=True)
         if not broken:
-            return
+            return None
         # the tasks that were running when the pool broke left their markers behind: one of
         # them killed its worker, the others were stopped with it
         running = [j for j in broken if (tmp / RUNNING_DIR / str(j.index)).exists()]
@@ -733,6 +748,7 @@ def _run_own_pool(jobs_list: Sequence[CampaignJob], jobs: int, tmp: Path,
             (tmp / RUNNING_DIR / str(job.index)).unlink(missing_ok=True)
             record(_run_alone(job))
         pending = [j for j in broken if j not in suspects]
+    return None
 
 
 def _alone(job: CampaignJob, conn: Any) -> None:
@@ -831,12 +847,46 @@ def _across_campaigns(coefficients: pd.DataFrame,
 def _write_batch(out: Path, coefficients: pd.DataFrame, failures: pd.DataFrame,
                  analyses: dict[str, pd.DataFrame], formats: Sequence[str],
                  tmp: str, ignored: Sequence[Mapping[str, str]] = (),
-                 links: Mapping[str, str] | None = None) -> list[str]:
+                 links: Mapping[str, str] | None = None,
+                 pool: ProcessPoolExecutor | None = None) -> list[str]:
+    """The batch tables (CSV) and the batch report in ``formats``.
+
+    With the refit's own ``pool`` (``--jobs`` above 1) each format of the report is written by
+    a worker while this process writes the tables: the batch's last step takes its share of
+    the cores too. A worker that dies leaves its format to this process.
+    """
     tables = {"coefficients": coefficients, "failures": failures, **analyses}
+    names = {name: f"{name}.csv" for name in tables}
+    args = (out, coefficients, failures, analyses, tmp, ignored, links, names)
+    drawn = "html" in formats                   # the figures, and their captions elsewhere
+    # a task for JSON, one for CSV (they list no figures) and one for the other formats,
+    # which draws the figures once for all of them
+    rest = tuple(f for f in formats if f not in ("json", "csv"))
+    groups = ([rest] if rest else []) + [(f,) for f in formats if f in ("json", "csv")]
+    futures = [pool.submit(_batch_report_files, *args, group, drawn and group == rest)
+               for group in groups] if pool is not None else []
     files = [atomic_write_bytes(out / f"{name}.csv", render_table_csv(table), fsync=False,
                                 tmp_dir=tmp) for name, table in tables.items()]
-    figures = _batch_figures(analyses) if "html" in formats else {}
+    if pool is None:
+        return [str(f) for f in files + _batch_report_files(*args, formats, drawn)]
+    written: dict[str, Path] = {}
+    for group, future in zip(groups, futures, strict=True):
+        try:
+            paths = future.result()
+        except BrokenExecutor:                  # the worker died: this process writes it
+            paths = _batch_report_files(*args, group, drawn and group == rest)
+        written.update({p.suffix: p for p in paths})
+    return [str(f) for f in files] + [str(written[FORMATS[f][0]]) for f in formats]
+
+
+def _batch_report_files(out: Path, coefficients: pd.DataFrame, failures: pd.DataFrame,
+                        analyses: dict[str, pd.DataFrame], tmp: str,
+                        ignored: Sequence[Mapping[str, str]], links: Mapping[str, str] | None,
+                        files: Mapping[str, str], formats: Sequence[str],
+                        drawn: bool) -> list[Path]:
+    """Write the batch report (``out/batch.<ext>``) in ``formats``; ``drawn``: with its
+    figures (drawn here)."""
+    figures = _batch_figures(analyses) if drawn else {}
     report = batch_report(coefficients, failures, analyses, figures=figures, links=links,
-                          files={name: f"{name}.csv" for name in tables}, ignored=ignored)
-    files += write_report(report, out, "batch", formats, tmp_dir=tmp)
-    return [str(f) for f in files]
+                          files=files, ignored=ignored)
+    return write_report(report, out, "batch", formats, tmp_dir=tmp)

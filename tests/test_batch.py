@@ -198,3 +198,53 @@ def test_a_pool_takes_the_largest_campaigns_first(tmp_path):
     jobs = [CampaignJob(str(tmp_path / n), n, "", "inoue1981", ("json",), False, "")
             for n in ("small", "raw", "big")]
     assert [j.relative for j in _largest_first(jobs)] == ["raw", "big", "small"]
+
+
+def _files(folder):
+    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*"))
+            if p.is_file() and p.name != ".refit.lock"}
+
+
+def test_jobs_2_writes_the_batch_report_on_its_pool_with_the_same_bytes(tmp_path):
+    # --jobs 2: the batch report's formats are written by the pool's workers (JSON, CSV and
+    # the rest with the figures); every file must be the one a single process writes
+    root = _tree(tmp_path / "a")
+    formats = ("csv", "json", "md", "html", "tex")
+    one = refit(root, tmp_path / "one", formats=formats, jobs=1, progress=False)
+    two = refit(root, tmp_path / "two", formats=formats, jobs=2, progress=False)
+    assert _files(tmp_path / "one") == _files(tmp_path / "two")
+    assert [Path(f).relative_to(tmp_path / "one") for f in one.files] == \
+        [Path(f).relative_to(tmp_path / "two") for f in two.files]
+    assert "Figure (in the HTML report)" in (tmp_path / "two" / "batch.md").read_text()
+
+
+_PARENT: list[int] = []
+
+
+def _dies_in_a_worker(*args):
+    """``captive.batch._batch_report_files`` that kills the pool worker it runs in."""
+    import captive.batch as batch
+
+    if os.getpid() != _PARENT[0]:
+        os._exit(3)                                       # a worker killed mid-task
+    return batch.__dict__["_batch_report_files_original"](*args)
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="forks the pool's workers (Linux)")
+def test_a_worker_dying_on_the_batch_report_leaves_it_to_the_refit(tmp_path, monkeypatch):
+    import multiprocessing
+
+    import captive.batch as batch
+
+    if multiprocessing.get_start_method() != "fork":
+        pytest.skip("the patch reaches the workers only when they are forked")
+    _PARENT[:] = [os.getpid()]
+    monkeypatch.setattr(batch, "_batch_report_files_original", batch._batch_report_files,
+                        raising=False)
+    monkeypatch.setattr(batch, "_batch_report_files", _dies_in_a_worker)
+    root = _tree(tmp_path / "a", corrupt=False)
+    summary = refit(root, tmp_path / "o", formats=("csv", "json"), jobs=2, progress=False)
+    assert summary.n_failed == 0
+    monkeypatch.undo()
+    refit(root, tmp_path / "ref", formats=("csv", "json"), jobs=1, progress=False)
+    assert _files(tmp_path / "o") == _files(tmp_path / "ref")
