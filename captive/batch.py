@@ -153,7 +153,7 @@ def discover_all(root: str | Path, *, exclude: Iterable[str | Path] = ()) -> Dis
     root = Path(root)
     if not root.is_dir():
         raise CaptiveError(f"{display_text(str(root))}: no such directory")
-    skip = [Path(e).resolve() for e in exclude]
+    skip = [os.path.normcase(Path(e).resolve()) for e in exclude]   # (as text: quicker)
     found: list[Path] = []
     ignored: list[tuple[Path, str]] = []
     seen: dict[tuple[int, int], Path] = {}
@@ -163,14 +163,14 @@ def discover_all(root: str | Path, *, exclude: Iterable[str | Path] = ()) -> Dis
         """Record ``here``; its subfolders to visit (links kept aside for later)."""
         try:
             st = os.stat(here)
-            real = here.resolve()
+            real = os.path.normcase(os.path.realpath(here))
             with os.scandir(here) as it:
                 entries = sorted(it, key=lambda e: e.name)
         except OSError as exc:
             ignored.append((here, f"cannot be listed: {exc.strerror or exc}"))
             return []
-        if any(real == s or s in real.parents for s in skip):
-            return []
+        if any(real == s or real.startswith(s.rstrip(os.sep) + os.sep) for s in skip):
+            return []                   # the output folder, or a folder inside it
         key = (st.st_dev, st.st_ino)
         names = {e.name for e in entries}
         if key in seen:

@@ -811,9 +811,9 @@ def _validate_runs(runs: pd.DataFrame, source: str, header_lines: int = 1, *,
                             f"{', '.join(missing)} (need {','.join(REQUIRED_COLUMNS)})")
     if len(table) == 0:
         raise CampaignError(f"{source}: no runs")
-    if table.columns.is_unique:              # (after the check above: by label is quicker)
+    if table.columns.is_unique:              # (after the check above: column by column)
         columns: dict[str, np.ndarray] = {
-            name: table[label].to_numpy() for label, name in zip(table.columns, names,
+            name: values.to_numpy() for name, (_, values) in zip(names, table.items(),
                                                                   strict=True)}
     else:
         columns = {name: table.iloc[:, j].to_numpy() for j, name in enumerate(names)}
