@@ -281,7 +281,7 @@ def _longest_run(mask: np.ndarray) -> tuple[int, int]:
 
 def detect_window(time: np.ndarray, speed: np.ndarray, *, tolerance: float = 0.01,
                   min_duration: float = 5.0, smoothing: float = 0.5, trim: float = 0.0,
-                  source: str = "record") -> Window:
+                  source: str = "record", dt: float | None = None) -> Window:
     """The longest stretch where the (smoothed) speed stays within a tolerance of its plateau.
 
     Parameters
@@ -300,13 +300,16 @@ def detect_window(time: np.ndarray, speed: np.ndarray, *, tolerance: float = 0.0
         Dropped from each end of the detected stretch. [s]
     source : str
         Names the record in errors.
+    dt : float, optional
+        The median time step, when the caller has it (default: from ``time``). [s]
 
     Raises
     ------
     RecordError
         When the carriage never moves, or no stretch of at least ``min_duration`` is steady.
     """
-    dt = float(np.median(np.diff(time)))
+    if dt is None:
+        dt = _median_step(time)
     width = smoothing / dt
     if not width <= time.size:          # a moving average longer than the record means nothing
         raise RecordError(f"{source}: [window] smoothing = {smoothing:g} s is longer than the "
@@ -352,20 +355,78 @@ def _range_window(values: np.ndarray, start: float, end: float, method: str, uni
 
 # --- reduction of one record ----------------------------------------------------------------
 
-def _lowpass(values: np.ndarray, cutoff: float, order: int, fs: float, where: str) -> np.ndarray:
-    from scipy.signal import butter, sosfiltfilt
+def _median_step(time: np.ndarray, step: np.ndarray | None = None) -> float:
+    """The median time step. [s]"""
+    return float(np.median(np.diff(time) if step is None else step))
+
+
+def _lowpass_sos(cutoff: float, order: int, fs: float, n: int, where: str) -> np.ndarray:
+    """The Butterworth sections of the profile's low-pass, checked against a record of ``n``
+    samples."""
+    from scipy.signal import butter
 
     if not 0 < cutoff < fs / 2:
         raise RecordError(f"{where}: [window] lowpass = {cutoff:g} Hz must be between 0 and the "
                           f"Nyquist frequency {fs / 2:g} Hz")
     n_sections = (order + 1) // 2
     padlen = 3 * (2 * n_sections + 1)           # what sosfiltfilt pads each end with
-    if values.shape[-1] <= padlen:
+    if n <= padlen:
         raise RecordError(f"{where}: [window] lowpass_order = {order} needs a record of more "
                           f"than {padlen} samples to filter forwards and backwards (it has "
-                          f"{values.shape[-1]})")
-    sos = butter(order, cutoff, fs=fs, output="sos")
+                          f"{n})")
+    return butter(order, cutoff, fs=fs, output="sos")
+
+
+def _lowpass(values: np.ndarray, cutoff: float, order: int, fs: float, where: str) -> np.ndarray:
+    from scipy.signal import sosfiltfilt
+
+    sos = _lowpass_sos(cutoff, order, fs, values.shape[-1], where)
     return sosfiltfilt(sos, values, axis=-1)
+
+
+#: How far the zero-phase filter's memory reaches, as the factor its slowest mode has decayed
+#: by (see :func:`filter_reach`).
+FILTER_DECAY = 1e-20
+
+
+def filter_reach(sos: np.ndarray, decay: float = FILTER_DECAY) -> int:
+    """Samples beyond which a sample no longer moves the zero-phase filter's output.
+
+    A section's response to a sample decays as ``|p|^k`` after ``k`` samples, ``p`` its
+    slowest pole; sosfiltfilt runs the sections forwards and then backwards, so the output at
+    a sample depends on samples ``k`` away on either side only through ``|p|^k``. Filtered
+    over a stretch reaching ``k`` samples beyond a window on each side, with ``|p|^k <=
+    decay``, the window's values are those of the whole record filtered to ``decay`` times the
+    record's values (plus the odd extension sosfiltfilt adds at each end, its ``padlen``).
+
+    Parameters
+    ----------
+    sos : ndarray
+        Second-order sections (``scipy.signal.butter(..., output="sos")``).
+    decay : float
+        Relative size of what is left of the farthest sample's effect.
+
+    Returns
+    -------
+    int
+        ``ceil(log(decay) / log(max |p|)) + padlen``.
+
+    References
+    ----------
+    .. [1] A. V. Oppenheim, R. W. Schafer, *Discrete-Time Signal Processing*, 3rd ed.,
+       Pearson, 2010, sec. 3.4 (the inverse z-transform of a rational system: a sum of
+       ``p^k`` terms) and sec. 5.1.
+    """
+    from scipy.signal import sos2zpk
+
+    _, poles, _ = sos2zpk(sos)
+    rho = float(np.max(np.abs(poles))) if poles.size else 0.0
+    padlen = 3 * (2 * len(sos) + 1)
+    if rho <= 0.0:
+        return padlen
+    if rho >= 1.0:                              # not a stable filter: its memory is endless
+        return 2**62
+    return int(math.ceil(math.log(decay) / math.log(rho))) + padlen
 
 
 def reduce_record(record: RawRecord, profile: str | Path | Profile | None = None, *,
@@ -401,25 +462,38 @@ def reduce_record(record: RawRecord, profile: str | Path | Profile | None = None
         raise RecordError(f"{src}: channel speed: the record has no carriage speed (profile "
                           f"{prof.path} maps {', '.join(record.channels) or 'nothing'})")
     time = record.time
-    si, units, fs, steps, flags = calibrate(record, prof)
+    step = np.diff(time)
+    dt = _median_step(time, step)
+    # the channels the window and the checks read over the whole record; the others are
+    # calibrated (and filtered) over the window only, with the filter's reach either side
+    whole = {"speed", "radius", "yaw_rate"}
+    if prof.window["method"] == "distance":
+        whole.add("position")
+    si, units, fs, steps, flags, later = _calibrate(record, prof, dt, whole)
 
     # 4. the steady window
     speed = np.broadcast_to(si["speed"], time.shape)
-    window = _window(record, prof, time, speed, si)
+    window = _window(record, prof, time, speed, si, dt)
     steps.append(f"window: {window.detail}; {window.start:.6g} to {window.end:.6g} s, "
                  f"{window.n_samples} samples")
+    cut = slice(window.first, window.stop)
+    local = {name: (later(name, window.first, window.stop) if name not in si
+                    else v if v.size == 1 else v[cut])
+             for name in record.channels for v in [si.get(name, np.empty(0))]}
+    local_window = Window(window.method, window.start, window.end, 0, window.n_samples,
+                          window.detail)
 
     # 5. gauges to forces about midship
-    derived, gauge_steps = _forces(record, si)
+    derived, gauge_steps = _forces(record, local)
     steps.extend(gauge_steps)
 
     # 6. kinematics at midship
-    test, kin, kin_steps = _kinematics(record, si, time.shape)
+    test, kin, kin_steps = _kinematics(record, local, (window.n_samples,), whole=si)
     derived.update(kin)
     steps.extend(kin_steps)
 
     # 7. statistics
-    names, mean, std, n_eff = _statistics({**si, **derived}, window)
+    names, mean, std, n_eff = _statistics({**local, **derived}, local_window)
     sem_window = std / np.sqrt(n_eff)
     steps.append("statistics: mean, std (ddof 1), standard error std/sqrt(n_eff), n_eff from "
                  "the autocorrelation (Geyer initial monotone sequence)")
@@ -437,7 +511,7 @@ def reduce_record(record: RawRecord, profile: str | Path | Profile | None = None
                           "sem_window": sem_window, "sem_zero": sem_zero}, index=names)
 
     # 8. quality flags
-    flags.extend(_quality(record, prof, window, speed, time))
+    flags.extend(_quality(record, prof, window, speed, time, step, dt))
     values = {q: (mean[i], sem[i], std[i], n_eff[i]) for i, q in enumerate(names)}
     row = _row(record, test, window, values, flags, length, mass, x_g, steps)
     return SteadyRun(run=record.run, test=test, path=src, window=window, statistics=stats,
@@ -452,17 +526,35 @@ def calibrate(record: RawRecord, prof: Profile
     zero-drift flags. Shared by :func:`reduce_record` and the oscillatory tests
     (:mod:`captive.pmm`).
     """
+    si, units, fs, steps, flags, _ = _calibrate(record, prof, _median_step(record.time), None)
+    return si, units, fs, steps, flags
+
+
+def _calibrate(record: RawRecord, prof: Profile, dt: float, whole: set[str] | None
+               ) -> tuple[dict[str, np.ndarray], dict[str, str], float, list[str], list[Flag],
+                          Any]:
+    """:func:`calibrate` of the channels in ``whole`` (None: all) over the whole record.
+
+    Every channel has its steps (the same words as when all are calibrated) and its zero-drift
+    check; the other channels are left to ``later(name, first, stop)``, which calibrates one
+    over samples ``[first, stop)`` and low-passes it over those and the filter's reach
+    (:func:`filter_reach`) either side: the values the whole record filtered has there, to
+    :data:`FILTER_DECAY` of the record's values. A constant channel is not filtered (the
+    filter passes a constant unchanged, to rounding).
+    """
     src = record.path
     steps: list[str] = [f"read {src}: {record.n_samples} samples, "
                         f"{record.time[-1] - record.time[0]:.6g} s; profile {prof.name}"]
     flags: list[Flag] = []
     win, qual = prof.window, prof.quality
     time = record.time
-    fs = float(1.0 / np.median(np.diff(time)))
+    fs = float(1.0 / dt)
     steps[0] += f"; {fs:.6g} Hz"
 
     # 1. tare and calibration, in SI
     zero_values = record.zero.values if record.zero is not None else {}
+    zeros: dict[str, float] = {}
+    extremes: dict[str, np.ndarray] = {}
     si: dict[str, np.ndarray] = {}
     units: dict[str, str] = {}
     for name, ch in record.channels.items():
@@ -478,8 +570,12 @@ def calibrate(record: RawRecord, prof: Profile
         factor = si_factor(ch.unit)
         cal = f"sign {ch.sign:+g}, scale {ch.scale:g}, offset {ch.offset:g} {ch.unit}"
         steps.append(f"units {name}: {cal}; {ch.unit} x {factor:.6g} -> {ch.si_unit}")
-        si[name] = ch.si(raw, zero)
+        zeros[name] = zero
         units[name] = ch.si_unit
+        if ch.constant or whole is None or name in whole:
+            si[name] = ch.si(raw, zero)
+        if not ch.constant:      # calibration is monotone: its extremes are the raw ones'
+            extremes[name] = ch.si(np.array([raw.min(), raw.max()]), zero)
 
     # 2. zero drift between pre- and post-run zeros
     if record.zero is not None and record.post_zero is not None:
@@ -493,7 +589,7 @@ def calibrate(record: RawRecord, prof: Profile
                 limit = qual["zero_drift"] * ch.full_scale * si_factor(ch.unit)
                 basis = f"{100 * qual['zero_drift']:g} % of full scale"
             else:
-                limit = qual["zero_drift"] * float(np.max(np.abs(si[name])))
+                limit = qual["zero_drift"] * float(np.max(np.abs(extremes[name])))
                 basis = f"{100 * qual['zero_drift']:g} % of the record's peak"
             steps.append(f"zero drift {name}: {drift:+.4g} {ch.si_unit} (post - pre; "
                          f"limit {limit:.4g}, {basis})")
@@ -502,15 +598,31 @@ def calibrate(record: RawRecord, prof: Profile
                                   f"{ch.si_unit}, more than {basis} ({limit:.4g})"))
 
     # 3. optional low-pass filter
+    sos = None
+    reach = 0
+    varying = {n for n, e in extremes.items() if e[0] != e[1]}
     if "lowpass" in win:
         order = int(win["lowpass_order"])
-        names = [n for n, v in si.items() if v.size > 1]
+        names = [n for n, ch in record.channels.items() if not ch.constant]
+        if names:
+            sos = _lowpass_sos(float(win["lowpass"]), order, fs, time.size, src)
+            reach = filter_reach(sos)
         for n in names:           # a channel at a time (the same numbers as all at once)
-            si[n] = _lowpass(si[n], float(win["lowpass"]), order, fs, src)
+            if n in si and n in varying:
+                si[n] = _lowpass(si[n], float(win["lowpass"]), order, fs, src)
         steps.append(f"low-pass: Butterworth order {order}, {win['lowpass']:g} Hz, zero phase "
                      f"(sosfiltfilt) on {', '.join(names)}")
 
-    return si, units, fs, steps, flags
+    def later(name: str, first: int, stop: int) -> np.ndarray:
+        ch = record.channels[name]
+        if sos is None or name not in varying:
+            return ch.si(ch.values[first:stop], zeros[name])
+        from scipy.signal import sosfiltfilt
+
+        lo, hi = max(0, first - reach), min(time.size, stop + reach)
+        return sosfiltfilt(sos, ch.si(ch.values[lo:hi], zeros[name]))[first - lo:stop - lo]
+
+    return si, units, fs, steps, flags, later
 
 
 def _tare_errors(record: RawRecord, derived: Mapping[str, np.ndarray]) -> dict[str, float]:
@@ -533,14 +645,14 @@ def _tare_errors(record: RawRecord, derived: Mapping[str, np.ndarray]) -> dict[s
 
 
 def _window(record: RawRecord, prof: Profile, time: np.ndarray, speed: np.ndarray,
-            si: Mapping[str, np.ndarray]) -> Window:
+            si: Mapping[str, np.ndarray], dt: float | None = None) -> Window:
     win = prof.window
     src = record.path
     method = win["method"]
     if method == "detect":
         return detect_window(time, speed, tolerance=win["tolerance"],
                              min_duration=win["min_duration"], smoothing=win["smoothing"],
-                             trim=win["trim"], source=src)
+                             trim=win["trim"], source=src, dt=dt)
     if method == "time":
         return _range_window(time - time[0], win["start"], win["end"], "time", "s", src, time)
     if "position" in si and si["position"].size > 1:
@@ -592,9 +704,14 @@ def _forces(record: RawRecord, si: Mapping[str, np.ndarray]
     return out, steps
 
 
-def _kinematics(record: RawRecord, si: Mapping[str, np.ndarray], shape: tuple[int, ...]
+def _kinematics(record: RawRecord, si: Mapping[str, np.ndarray], shape: tuple[int, ...],
+                whole: Mapping[str, np.ndarray] | None = None
                 ) -> tuple[str, dict[str, np.ndarray], list[str]]:
+    """U, beta and r at midship from ``si``; ``whole``: the speed, radius and yaw rate over the
+    whole record when ``si`` holds a window (the checks of a zero radius and of a turning arm
+    look at every sample)."""
     src = record.path
+    whole = si if whole is None else whole
     speed_p = si["speed"]
     beta_p = si["drift_angle"] if "drift_angle" in si else None
     if beta_p is None:
@@ -606,12 +723,14 @@ def _kinematics(record: RawRecord, si: Mapping[str, np.ndarray], shape: tuple[in
     if declared != "OTT":
         if "yaw_rate" in si:
             r = si["yaw_rate"]
+            turning = whole["yaw_rate"]
             steps.append("r from the yaw-rate channel")
         elif "radius" in si:
             radius = si["radius"]
-            if np.any(radius == 0):
+            if np.any(whole["radius"] == 0):
                 raise RecordError(f"{src}: channel radius: arm radius 0")
             r = speed_p / radius
+            turning = r if whole is si else whole["speed"] / whole["radius"]
             steps.append("r = U / R at the pivot (arm radius signed, > 0 to starboard)")
     if r is None:
         if declared == "RAT":
@@ -620,7 +739,7 @@ def _kinematics(record: RawRecord, si: Mapping[str, np.ndarray], shape: tuple[in
         test = "OTT"
         r = np.zeros(1)
     else:
-        test = "RAT" if declared == "RAT" or np.any(np.asarray(r) != 0) else "OTT"
+        test = "RAT" if declared == "RAT" or np.any(np.asarray(turning) != 0) else "OTT"
     x_p = float(record.geometry.get("x_pivot", 0.0))
     if test == "OTT":               # r = 0: every point of the hull moves alike
         speed, beta = speed_p, beta_p
@@ -642,8 +761,13 @@ def _kinematics(record: RawRecord, si: Mapping[str, np.ndarray], shape: tuple[in
 
 
 def _quality(record: RawRecord, prof: Profile, window: Window, speed: np.ndarray,
-             time: np.ndarray) -> list[Flag]:
+             time: np.ndarray, step: np.ndarray | None = None,
+             median: float | None = None) -> list[Flag]:
     qual = prof.quality
+    if step is None:
+        step = np.diff(time)
+    if median is None:
+        median = _median_step(time, step)
     flags: list[Flag] = []
     if window.duration < qual["min_window"]:
         flags.append(Flag("window_short", "speed", f"{window.duration:.3g} s, minimum "
@@ -664,21 +788,27 @@ def _quality(record: RawRecord, prof: Profile, window: Window, speed: np.ndarray
         if not ch.tare or ch.constant:
             continue
         raw = ch.values[sl]
-        if ch.full_scale is not None:
+        low, high = raw.min(), raw.max()
+        # calibration is monotone: no sample reaches full scale unless an extreme does
+        if ch.full_scale is not None and np.max(np.abs(ch.physical(np.array([low, high])))
+                                                ) >= ch.full_scale:
             phys = np.abs(ch.physical(raw))
             n_sat = int(np.count_nonzero(phys >= ch.full_scale))
             if n_sat:
                 flags.append(Flag("saturated", name, f"{n_sat} samples at or beyond full scale "
                                   f"{ch.full_scale:g} {ch.unit}"))
                 continue
-        for extreme, what in ((raw.max(), "maximum"), (raw.min(), "minimum")):
-            first, stop = _longest_run(raw == extreme)
-            if stop - first >= qual["clip_samples"] and raw.max() > raw.min():
+        for extreme, what in ((high, "maximum"), (low, "minimum")):
+            at = raw == extreme
+            # a stretch of clip_samples needs at least as many samples at the extreme
+            first, stop = (_longest_run(at) if high == low or np.count_nonzero(at)
+                           >= qual["clip_samples"] else (0, 0))
+            if stop - first >= qual["clip_samples"] and high > low:
                 flags.append(Flag("saturated", name, f"clipped: {stop - first} consecutive "
                                   f"samples at its {what} {extreme:.6g} (raw) from t = "
                                   f"{w_time[first]:.4g} s"))
                 break
-            if raw.max() == raw.min():
+            if high == low:
                 flags.append(Flag("saturated", name, f"flat: all {raw.size} window samples "
                                   f"equal {extreme:.6g} (raw): dead or saturated gauge"))
                 break
@@ -690,8 +820,6 @@ def _quality(record: RawRecord, prof: Profile, window: Window, speed: np.ndarray
             flags.append(Flag("zero_not_at_rest", "speed", f"{when} zero {zero.where}: speed up "
                               f"to {moving:.3g} m/s, more than {100 * qual['speed_tolerance']:g}"
                               f" % of {mean:.4g} m/s"))
-    step = np.diff(time)
-    median = float(np.median(step))
     gaps = np.flatnonzero(step > qual["gap_factor"] * median)
     if gaps.size:
         worst = int(gaps[np.argmax(step[gaps])])

@@ -56,7 +56,7 @@ def effective_sample_size(series: np.ndarray) -> np.ndarray:
 #: FFT of the whole series (cost n log n, memory a few times the series).
 WHOLE_SERIES_LIMIT = 2**16
 _FIRST_LAGS = 512             # lags tried first; four times more until the sequence ends
-_BLOCKS_AT_ONCE = 64          # blocks transformed together (memory: 64 x 8 L samples)
+_SAMPLES_AT_ONCE = 2**15      # samples transformed together (memory: about 1.5 MB)
 
 
 def _long_series(row: np.ndarray) -> float:
@@ -78,26 +78,45 @@ def _long_series(row: np.ndarray) -> float:
 
 
 def _lag_sums(x: np.ndarray, lags: int) -> np.ndarray:
-    """``sum_t x_t x_(t+k)`` for k = 0..lags (the autocovariance times n), from blocks of
-    ``7 lags`` samples each correlated with its next ``8 lags`` (FFTs of 8 lags points)."""
+    """``sum_t x_t x_(t+k)`` for k = 0..lags (the autocovariance times n), block by block.
+
+    The series is cut into blocks ``x_b`` of ``w >= lags`` samples, each transformed once with
+    ``2 w`` points: ``X_b``. A block's products with the ``lags`` samples after it are the
+    correlation of ``x_b`` with ``x_b`` followed by ``x_(b+1)``, whose transform is
+    ``X_b + (-1)^f X_(b+1)`` (a shift of ``w`` at ``2 w`` points), so the sum over blocks is
+    the inverse transform of ``sum |X_b|^2 + (-1)^f sum conj(X_b) X_(b+1)``: one transform a
+    block, one inverse in all, and no copy of the series (cost n log lags, memory a few
+    blocks).
+    """
     from scipy import fft
 
     n = x.size
-    size = fft.next_fast_len(8 * lags, real=True)
-    hop = size - lags                           # a block and the lags after it fit one FFT
-    blocks = -(-n // hop)
-    padded = np.zeros(blocks * hop + lags)
-    padded[:n] = x
-    out = np.zeros(lags + 1)
-    for first in range(0, blocks, _BLOCKS_AT_ONCE):
-        last = min(first + _BLOCKS_AT_ONCE, blocks)
-        starts = np.arange(first, last) * hop
-        ext = np.lib.stride_tricks.sliding_window_view(padded, hop + lags)[starts]
-        head = ext[:, :hop]
-        spec = fft.rfft(ext, size, axis=1)
-        spec *= np.conj(fft.rfft(head, size, axis=1))
-        out += fft.irfft(spec, size, axis=1)[:, :lags + 1].sum(axis=0)
-    return out
+    size = fft.next_fast_len(2 * lags, real=True)
+    size += size % 2
+    width = size // 2                           # the block: at least lags samples
+    blocks = -(-n // width)
+    whole = n // width
+    power = np.zeros(size // 2 + 1)
+    cross = np.zeros(size // 2 + 1, dtype=complex)
+    rows = max(2, _SAMPLES_AT_ONCE // width)
+    last = None
+    for first in range(0, blocks, rows):
+        stop = min(first + rows, blocks)
+        if stop <= whole:                       # whole blocks: a view of the series
+            part = x[first * width:stop * width].reshape(stop - first, width)
+        else:                                   # the last, partial block padded with zeros
+            part = np.zeros((stop - first, width))
+            part.reshape(-1)[:n - first * width] = x[first * width:]
+        spec = fft.rfft(part, size, axis=1)
+        power += np.einsum("ij,ij->j", spec.real, spec.real)
+        power += np.einsum("ij,ij->j", spec.imag, spec.imag)
+        cross += np.einsum("ij,ij->j", np.conj(spec[:-1]), spec[1:])
+        if last is not None:                    # the pair across two chunks
+            cross += np.conj(last) * spec[0]
+        last = spec[-1]
+    shift = np.ones(size // 2 + 1)
+    shift[1::2] = -1.0                          # exp(-i pi f): w samples at 2 w points
+    return fft.irfft(power + shift * cross, size)[:lags + 1]
 
 
 def _tau(x: np.ndarray, n: int, max_lag: int) -> tuple[np.ndarray, np.ndarray]:
