@@ -466,20 +466,25 @@ def reduce_record(record: RawRecord, profile: str | Path | Profile | None = None
     dt = _median_step(time, step)
     # the channels the window and the checks read over the whole record; the others are
     # calibrated (and filtered) over the window only, with the filter's reach either side
-    whole = {"speed", "radius", "yaw_rate"}
-    if prof.window["method"] == "distance":
-        whole.add("position")
+    whole = {"speed", "position"} if prof.window["method"] == "distance" else {"speed"}
     si, units, fs, steps, flags, later = _calibrate(record, prof, dt, whole)
 
-    # 4. the steady window
+    # 4. the steady window; the quality flags (8.) and the arm's checks over the whole record
     speed = np.broadcast_to(si["speed"], time.shape)
     window = _window(record, prof, time, speed, si, dt)
     steps.append(f"window: {window.detail}; {window.start:.6g} to {window.end:.6g} s, "
                  f"{window.n_samples} samples")
-    cut = slice(window.first, window.stop)
-    local = {name: (later(name, window.first, window.stop) if name not in si
-                    else v if v.size == 1 else v[cut])
-             for name in record.channels for v in [si.get(name, np.empty(0))]}
+    flags.extend(_quality(record, prof, window, speed, time, step, dt))
+    del step
+    turning = _turning(record, lambda name: si[name] if name in si else later(name, 0,
+                                                                              time.size))
+    # from here on, every series is the window's (a constant channel: its one value)
+    local: dict[str, np.ndarray] = {}
+    for name in record.channels:
+        if name not in si:
+            local[name] = later(name, window.first, window.stop)
+        else:
+            local[name] = si[name] if si[name].size == 1 else si[name][window.first:window.stop]
     local_window = Window(window.method, window.start, window.end, 0, window.n_samples,
                           window.detail)
 
@@ -488,7 +493,7 @@ def reduce_record(record: RawRecord, profile: str | Path | Profile | None = None
     steps.extend(gauge_steps)
 
     # 6. kinematics at midship
-    test, kin, kin_steps = _kinematics(record, local, (window.n_samples,), whole=si)
+    test, kin, kin_steps = _kinematics(record, local, (window.n_samples,), turning)
     derived.update(kin)
     steps.extend(kin_steps)
 
@@ -510,8 +515,6 @@ def reduce_record(record: RawRecord, profile: str | Path | Profile | None = None
                           "n_eff": n_eff, "unit": [all_units.get(q, "") for q in names],
                           "sem_window": sem_window, "sem_zero": sem_zero}, index=names)
 
-    # 8. quality flags
-    flags.extend(_quality(record, prof, window, speed, time, step, dt))
     values = {q: (mean[i], sem[i], std[i], n_eff[i]) for i, q in enumerate(names)}
     row = _row(record, test, window, values, flags, length, mass, x_g, steps)
     return SteadyRun(run=record.run, test=test, path=src, window=window, statistics=stats,
@@ -540,7 +543,7 @@ def _calibrate(record: RawRecord, prof: Profile, dt: float, whole: set[str] | No
     over samples ``[first, stop)`` and low-passes it over those and the filter's reach
     (:func:`filter_reach`) either side: the values the whole record filtered has there, to
     :data:`FILTER_DECAY` of the record's values. A constant channel is not filtered (the
-    filter passes a constant unchanged, to rounding).
+    filter passes a constant unchanged, to rounding); ``later`` gives its one value.
     """
     src = record.path
     steps: list[str] = [f"read {src}: {record.n_samples} samples, "
@@ -615,7 +618,9 @@ def _calibrate(record: RawRecord, prof: Profile, dt: float, whole: set[str] | No
 
     def later(name: str, first: int, stop: int) -> np.ndarray:
         ch = record.channels[name]
-        if sos is None or name not in varying:
+        if name not in varying:                 # a constant: its one value
+            return ch.si(ch.values[first:first + 1], zeros[name])
+        if sos is None:
             return ch.si(ch.values[first:stop], zeros[name])
         from scipy.signal import sosfiltfilt
 
@@ -704,14 +709,27 @@ def _forces(record: RawRecord, si: Mapping[str, np.ndarray]
     return out, steps
 
 
+def _turning(record: RawRecord, full: Any) -> tuple[bool, bool]:
+    """Over the whole record: is the arm radius 0 anywhere, and does the model turn anywhere
+    (r not 0)? ``full(name)``: a channel in SI over the whole record."""
+    if record.test == "OTT":
+        return False, False
+    if "yaw_rate" in record.channels:
+        return False, bool(np.any(full("yaw_rate") != 0))
+    if "radius" in record.channels:
+        radius = full("radius")
+        if np.any(radius == 0):
+            return True, True
+        return False, bool(np.any(full("speed") / radius != 0))
+    return False, False
+
+
 def _kinematics(record: RawRecord, si: Mapping[str, np.ndarray], shape: tuple[int, ...],
-                whole: Mapping[str, np.ndarray] | None = None
+                turning: tuple[bool, bool] | None = None
                 ) -> tuple[str, dict[str, np.ndarray], list[str]]:
-    """U, beta and r at midship from ``si``; ``whole``: the speed, radius and yaw rate over the
-    whole record when ``si`` holds a window (the checks of a zero radius and of a turning arm
-    look at every sample)."""
+    """U, beta and r at midship from ``si``; ``turning``: :func:`_turning` of the whole record
+    when ``si`` holds only a window (default: from ``si``)."""
     src = record.path
-    whole = si if whole is None else whole
     speed_p = si["speed"]
     beta_p = si["drift_angle"] if "drift_angle" in si else None
     if beta_p is None:
@@ -723,14 +741,12 @@ def _kinematics(record: RawRecord, si: Mapping[str, np.ndarray], shape: tuple[in
     if declared != "OTT":
         if "yaw_rate" in si:
             r = si["yaw_rate"]
-            turning = whole["yaw_rate"]
             steps.append("r from the yaw-rate channel")
         elif "radius" in si:
             radius = si["radius"]
-            if np.any(whole["radius"] == 0):
+            if np.any(radius == 0) if turning is None else turning[0]:
                 raise RecordError(f"{src}: channel radius: arm radius 0")
             r = speed_p / radius
-            turning = r if whole is si else whole["speed"] / whole["radius"]
             steps.append("r = U / R at the pivot (arm radius signed, > 0 to starboard)")
     if r is None:
         if declared == "RAT":
@@ -739,7 +755,8 @@ def _kinematics(record: RawRecord, si: Mapping[str, np.ndarray], shape: tuple[in
         test = "OTT"
         r = np.zeros(1)
     else:
-        test = "RAT" if declared == "RAT" or np.any(np.asarray(turning) != 0) else "OTT"
+        turns = np.any(np.asarray(r) != 0) if turning is None else turning[1]
+        test = "RAT" if declared == "RAT" or turns else "OTT"
     x_p = float(record.geometry.get("x_pivot", 0.0))
     if test == "OTT":               # r = 0: every point of the hull moves alike
         speed, beta = speed_p, beta_p
