@@ -222,8 +222,15 @@ def _statistics(series: Mapping[str, np.ndarray], window: Window
     std = np.zeros(len(names))
     n_eff = np.full(len(names), float(n))
     varying: list[int] = []
+    alias: dict[int, int] = {}
+    first_of: dict[int, int] = {}           # the same array under two names (X is surge...)
     for i, name in enumerate(names):
         values = np.asarray(series[name], dtype=float)
+        j = first_of.setdefault(id(values), i)
+        if j != i:
+            mean[i], std[i] = mean[j], std[j]
+            alias[i] = j
+            continue
         if values.size == 1:
             mean[i] = values[0]
             continue
@@ -254,6 +261,8 @@ def _statistics(series: Mapping[str, np.ndarray], window: Window
         block = np.vstack([np.asarray(series[names[i]], dtype=float)[sl] for i in distinct])
         n_eff[distinct] = effective_sample_size(block)
     for i, j in same_as.items():
+        n_eff[i] = n_eff[j]
+    for i, j in alias.items():
         n_eff[i] = n_eff[j]
     return names, mean, std, n_eff
 
@@ -378,10 +387,28 @@ def _lowpass_sos(cutoff: float, order: int, fs: float, n: int, where: str) -> np
 
 
 def _lowpass(values: np.ndarray, cutoff: float, order: int, fs: float, where: str) -> np.ndarray:
-    from scipy.signal import sosfiltfilt
-
     sos = _lowpass_sos(cutoff, order, fs, values.shape[-1], where)
-    return sosfiltfilt(sos, values, axis=-1)
+    return _zero_phase(sos, values)
+
+
+def _zero_phase(sos: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """``scipy.signal.sosfiltfilt(sos, values)`` of one series (odd extension of its default
+    length), step for step the same numbers, with two copies of the series alive at a time
+    instead of four: each intermediate is let go as soon as the next is made (``values`` too,
+    when the caller holds no other reference to it)."""
+    from scipy.signal import sosfilt, sosfilt_zi
+
+    ntaps = 2 * len(sos) + 1 - min(int((sos[:, 2] == 0).sum()), int((sos[:, 5] == 0).sum()))
+    edge = 3 * ntaps
+    ext = np.concatenate((2 * values[:1] - values[edge:0:-1], values,
+                          2 * values[-1:] - values[-2:-(edge + 2):-1]))
+    del values
+    zi = sosfilt_zi(sos)
+    forward, _ = sosfilt(sos, ext, zi=zi * ext[:1])
+    del ext
+    backward, _ = sosfilt(sos, forward[::-1], zi=zi * forward[-1:])
+    del forward
+    return backward[::-1][edge:-edge]
 
 
 #: How far the zero-phase filter's memory reaches, as the factor its slowest mode has decayed
@@ -479,14 +506,24 @@ def reduce_record(record: RawRecord, profile: str | Path | Profile | None = None
     turning = _turning(record, lambda name: si[name] if name in si else later(name, 0,
                                                                               time.size))
     # from here on, every series is the window's (a constant channel: its one value)
-    local: dict[str, np.ndarray] = {}
-    for name in record.channels:
-        if name not in si:
-            local[name] = later(name, window.first, window.stop)
-        else:
-            local[name] = si[name] if si[name].size == 1 else si[name][window.first:window.stop]
     local_window = Window(window.method, window.start, window.end, 0, window.n_samples,
                           window.detail)
+    # a long window's series are taken one at a time (as 7. does), each let go when no force
+    # or kinematic quantity is made of it: memory for a few series, not all of them
+    long = window.n_samples > WHOLE_SERIES_LIMIT
+    local: dict[str, np.ndarray] = {}
+    alone: dict[str, tuple[float, float, float]] = {}
+    series = None
+    for name in record.channels:
+        if name not in si:
+            series = later(name, window.first, window.stop)
+        else:
+            series = si[name] if si[name].size == 1 else si[name][window.first:window.stop]
+        if long:
+            alone[name] = _one_series(name, series, local_window)
+        if not long or name in _FORCES_AND_KINEMATICS:
+            local[name] = series
+    del series
 
     # 5. gauges to forces about midship
     derived, gauge_steps = _forces(record, local)
@@ -498,7 +535,17 @@ def reduce_record(record: RawRecord, profile: str | Path | Profile | None = None
     steps.extend(kin_steps)
 
     # 7. statistics
-    names, mean, std, n_eff = _statistics({**local, **derived}, local_window)
+    if long:
+        channel_of = {id(v): q for q, v in local.items()}
+        kept = {id(v) for v in derived.values()}
+        local = {q: v for q, v in local.items() if id(v) in kept}     # the yaw moment of N...
+        for q, v in derived.items():
+            alone[q] = (alone[channel_of[id(v)]] if id(v) in channel_of     # X is surge...
+                        else _one_series(q, v, local_window))
+        names = list(alone)
+        mean, std, n_eff = (np.array([alone[q][c] for q in names]) for c in range(3))
+    else:
+        names, mean, std, n_eff = _statistics({**local, **derived}, local_window)
     sem_window = std / np.sqrt(n_eff)
     steps.append("statistics: mean, std (ddof 1), standard error std/sqrt(n_eff), n_eff from "
                  "the autocorrelation (Geyer initial monotone sequence)")
@@ -519,6 +566,17 @@ def reduce_record(record: RawRecord, profile: str | Path | Profile | None = None
     row = _row(record, test, window, values, flags, length, mass, x_g, steps)
     return SteadyRun(run=record.run, test=test, path=src, window=window, statistics=stats,
                      flags=tuple(flags), steps=tuple(steps), row=row)
+
+
+def _one_series(name: str, values: np.ndarray, window: Window) -> tuple[float, float, float]:
+    """Mean, standard deviation and effective sample size of one series over the window."""
+    _, mean, std, n_eff = _statistics({name: values}, window)
+    return float(mean[0]), float(std[0]), float(n_eff[0])
+
+
+#: The channels the forces (5.) and the kinematics (6.) are made of.
+_FORCES_AND_KINEMATICS = frozenset({"surge", "sway", "sway_fore", "sway_aft", "yaw_moment",
+                                    "speed", "drift_angle", "radius", "yaw_rate"})
 
 
 def calibrate(record: RawRecord, prof: Profile
@@ -622,10 +680,8 @@ def _calibrate(record: RawRecord, prof: Profile, dt: float, whole: set[str] | No
             return ch.si(ch.values[first:first + 1], zeros[name])
         if sos is None:
             return ch.si(ch.values[first:stop], zeros[name])
-        from scipy.signal import sosfiltfilt
-
         lo, hi = max(0, first - reach), min(time.size, stop + reach)
-        return sosfiltfilt(sos, ch.si(ch.values[lo:hi], zeros[name]))[first - lo:stop - lo]
+        return _zero_phase(sos, ch.si(ch.values[lo:hi], zeros[name]))[first - lo:stop - lo]
 
     return si, units, fs, steps, flags, later
 
