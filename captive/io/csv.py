@@ -165,9 +165,11 @@ def _parse(path: Path, profile: Profile, wanted: set[str] | None) -> Sheet:
     kwargs: dict[str, Any] = dict(sep=sep, header=None, names=names, skiprows=skip,
                                   decimal=fmt.get("decimal", "."), encoding=encoding,
                                   skip_blank_lines=True, engine="c")
+    frame = _parse_fast(path, kwargs, n_comment, bool(units_row), _split(header, delimiter))
     try:
         try:
-            frame = pd.read_csv(path, dtype=np.float64, **kwargs)
+            if frame is None:
+                frame = pd.read_csv(path, dtype=np.float64, **kwargs)
         except (ValueError, pd.errors.ParserError):
             if len(usecols) == len(names):
                 raise
@@ -185,6 +187,29 @@ def _parse(path: Path, profile: Profile, wanted: set[str] | None) -> Sheet:
         return f"line {first_data_line + sample}"
 
     return Sheet(path=str(path), columns=columns, units=units, meta=meta, locate=locate)
+
+
+def _parse_fast(path: Path, kwargs: dict[str, Any], n_comment: int, units_row: bool,
+                cells: list[str]) -> pd.DataFrame | None:
+    """The file parsed with its header row read by pandas too (``header=0``), or None.
+
+    Given ``names`` (and ``header=None``), pandas copies the parsed columns into one block;
+    reading the header row itself it keeps each column as parsed: the same numbers, a third
+    less memory and time for a long record. Used only when pandas finds the same header
+    cells; anything else (a damaged file, a header pandas reads otherwise) is left to the
+    reading with ``names``, which explains what is wrong.
+    """
+    skip = list(range(n_comment)) + ([n_comment + 1] if units_row else [])
+    try:
+        frame = pd.read_csv(path, dtype=np.float64, **{**kwargs, "header": 0, "names": None,
+                                                       "skiprows": skip})
+    except Exception:  # noqa: BLE001 - left to the reading with names
+        return None
+    found = [str(c).strip().strip('"').strip() for c in frame.columns]
+    if found != cells or frame.columns.has_duplicates:
+        return None
+    frame.columns = kwargs["names"]
+    return frame
 
 
 def _explain(path: Path, kwargs: dict[str, Any], usecols: list[str], exc: Exception) -> None:
