@@ -235,7 +235,7 @@ def _statistics(series: Mapping[str, np.ndarray], window: Window
             mean[i] = values[0]
             continue
         window_values = values[sl]
-        if window_values.max() == window_values.min():      # constant: no rounding noise
+        if _constant(window_values):                         # constant: no rounding noise
             mean[i] = window_values[0]
             continue
         mean[i] = window_values.mean()
@@ -265,6 +265,14 @@ def _statistics(series: Mapping[str, np.ndarray], window: Window
     for i, j in alias.items():
         n_eff[i] = n_eff[j]
     return names, mean, std, n_eff
+
+
+def _constant(values: np.ndarray) -> bool:
+    """All values equal (the first few samples settle most series)."""
+    head = values[:64]
+    if not (head == head[0]).all():
+        return False
+    return bool(values.max() == values.min())
 
 
 # --- the steady window ----------------------------------------------------------------------------
@@ -615,7 +623,7 @@ def _calibrate(record: RawRecord, prof: Profile, dt: float, whole: set[str] | No
     # 1. tare and calibration, in SI
     zero_values = record.zero.values if record.zero is not None else {}
     zeros: dict[str, float] = {}
-    extremes: dict[str, np.ndarray] = {}
+    varying: set[str] = set()
     si: dict[str, np.ndarray] = {}
     units: dict[str, str] = {}
     for name, ch in record.channels.items():
@@ -635,8 +643,8 @@ def _calibrate(record: RawRecord, prof: Profile, dt: float, whole: set[str] | No
         units[name] = ch.si_unit
         if ch.constant or whole is None or name in whole:
             si[name] = ch.si(raw, zero)
-        if not ch.constant:      # calibration is monotone: its extremes are the raw ones'
-            extremes[name] = ch.si(np.array([raw.min(), raw.max()]), zero)
+        if not ch.constant and not _constant(raw):
+            varying.add(name)
 
     # 2. zero drift between pre- and post-run zeros
     if record.zero is not None and record.post_zero is not None:
@@ -650,7 +658,10 @@ def _calibrate(record: RawRecord, prof: Profile, dt: float, whole: set[str] | No
                 limit = qual["zero_drift"] * ch.full_scale * si_factor(ch.unit)
                 basis = f"{100 * qual['zero_drift']:g} % of full scale"
             else:
-                limit = qual["zero_drift"] * float(np.max(np.abs(extremes[name])))
+                # calibration is monotone: the record's peak is at a raw extreme
+                raw = ch.values
+                peak = ch.si(np.array([raw.min(), raw.max()]), zeros[name])
+                limit = qual["zero_drift"] * float(np.max(np.abs(peak)))
                 basis = f"{100 * qual['zero_drift']:g} % of the record's peak"
             steps.append(f"zero drift {name}: {drift:+.4g} {ch.si_unit} (post - pre; "
                          f"limit {limit:.4g}, {basis})")
@@ -661,7 +672,6 @@ def _calibrate(record: RawRecord, prof: Profile, dt: float, whole: set[str] | No
     # 3. optional low-pass filter
     sos = None
     reach = 0
-    varying = {n for n, e in extremes.items() if e[0] != e[1]}
     if "lowpass" in win:
         order = int(win["lowpass_order"])
         names = [n for n, ch in record.channels.items() if not ch.constant]
