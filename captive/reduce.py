@@ -421,7 +421,7 @@ def _zero_phase(sos: np.ndarray, values: np.ndarray) -> np.ndarray:
 
 #: How far the zero-phase filter's memory reaches, as the factor its slowest mode has decayed
 #: by (see :func:`filter_reach`).
-FILTER_DECAY = 1e-20
+FILTER_DECAY = 1e-24
 
 
 def filter_reach(sos: np.ndarray, decay: float = FILTER_DECAY) -> int:
