@@ -81,7 +81,8 @@ from .formulas import (
     hull_sets,
     model_forces,
 )
-from .models import ModelForm, get_model
+from .formulas._forces import _model_forces
+from .models import ModelForm, TermColumns, get_model
 
 __all__ = ["Comparison", "KIJIMA_REGRESSIONS", "coefficient_table", "compare",
            "eq_4_22_lines", "fit_forms", "force_curve_rms", "force_curves", "hull_form_regression",
@@ -315,18 +316,20 @@ def _force_curve_rms(campaign: Campaign, reference: FitResult,
     estimates = _estimates(campaign, estimates)
     drift_only = not reference.fits_yaw_rate
     curve_r, curve_b = _domain_arrays(campaign, n_beta, pure_drift_only=drift_only)
+    curves = TermColumns(curve_b, curve_r)     # each term's column made once for all sets
     fitted = _predicted(reference, np.asarray(curve_b, dtype=float),
-                        np.asarray(curve_r, dtype=float))
+                        np.asarray(curve_r, dtype=float), curves)
     b, r = campaign.column("beta"), campaign.column("r_prime")
     keep = r == 0 if drift_only else None
     if keep is not None:
         b, r = b[keep], r[keep]
+    runs = TermColumns(b, r)
     rows = []
     for set_name, est in estimates.items():
         model = REGISTRY[set_name].model
-        at_runs = model_forces(model, est.values, b, r)
-        on_curves = model_forces(model, est.values, curve_b, curve_r)
         form = get_model(model)
+        at_runs = _model_forces(form, est.values, runs)
+        on_curves = _model_forces(form, est.values, curves)
         for eq in ("Y", "N"):
             col = f"{eq}_prime"
             if col not in fitted or curve_b.size == 0:

@@ -62,7 +62,7 @@ from ._summary import Summary, SummaryTable
 from .campaign import Campaign
 from .conventions import Conventions, force_scale, moment_scale
 from .errors import FitError, IdentifiabilityError, MismatchError
-from .models import ModelForm, Term, get_model
+from .models import ModelForm, Term, TermColumns, get_model
 
 __all__ = ["FitResult", "METHODS", "ROBUST_NORMS", "UNDETERMINED", "fit", "design_matrix",
            "check_identifiability", "determinable_terms", "check_same_condition",
@@ -490,10 +490,13 @@ def _residual_data(result: FitResult) -> dict[str, np.ndarray] | None:
     return {str(c): table[c].to_numpy() for c in table.columns}
 
 
-def _predicted(result: FitResult, beta: np.ndarray, r_prime: np.ndarray
-               ) -> dict[str, np.ndarray]:
+def _predicted(result: FitResult, beta: np.ndarray, r_prime: np.ndarray,
+               columns: TermColumns | None = None) -> dict[str, np.ndarray]:
     """``{X_prime, Y_prime, N_prime}`` as fitted (:meth:`FitResult.predict` without bands),
-    from the fit's plain columns: no table made."""
+    from the fit's plain columns: no table made. ``columns``: the terms' columns at
+    ``beta, r_prime``, if made already."""
+    if columns is None:
+        columns = TermColumns(beta, r_prime)
     data = _coefficient_data(result)
     values = dict(zip(data["name"], data["value"], strict=True))
     diags = data_of(result, "diagnostics")
@@ -504,7 +507,7 @@ def _predicted(result: FitResult, beta: np.ndarray, r_prime: np.ndarray
         total = np.zeros(beta.size)
         for term in form.equation_terms(eq):
             if term.name in values:
-                total += values[term.name] * term.column(beta, r_prime)
+                total += values[term.name] * columns(term)
         out[RESPONSE[eq]] = total
     return out
 
@@ -1423,7 +1426,8 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
         raise FitError(f"{campaign.name}: a staged fit needs both OTT runs (for the "
                        "pure-drift terms) and RAT runs (for the r' terms); this campaign has "
                        f"{int(is_ott.sum())} OTT and {int((~is_ott).sum())} RAT runs")
-    columns = {t.name: t.column(beta, r_prime) for t in form.terms}
+    at_runs = TermColumns(beta, r_prime)
+    columns = {t.name: at_runs(t) for t in form.terms}
     chosen, left_out, runs_to_add = _choose_terms(form, campaign.name, beta, r_prime,
                                                   candidates, staged, undetermined == "drop",
                                                   columns)

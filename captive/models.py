@@ -24,7 +24,7 @@ import numpy as np
 
 from .errors import FitError
 
-__all__ = ["ModelForm", "Term", "MODELS", "check_form", "declare", "get_model",
+__all__ = ["ModelForm", "Term", "TermColumns", "MODELS", "check_form", "declare", "get_model",
            "load_model_spec", "model_from_spec", "parse_term", "register_model"]
 
 Regressor = Callable[[np.ndarray, np.ndarray], np.ndarray]
@@ -49,6 +49,11 @@ class Term:
         Power of r' in the term (0: a pure-drift term, determined by OTT runs alone).
     beta_order : int
         Power of beta (or v') in the term.
+    factors : tuple of (str, bool, int), optional
+        The regressor's factors as printed, ``(variable, in |bars|, power)`` with variable
+        ``b``, ``v``, ``r`` or ``1`` (:func:`parse_term` gives them); None for a term with a
+        hand-written regressor only. With them, columns of many terms share their factors
+        (:class:`TermColumns`).
     """
 
     name: str
@@ -58,6 +63,7 @@ class Term:
     sign: float = 1.0
     r_order: int = 0
     beta_order: int = 0
+    factors: tuple[tuple[str, bool, int], ...] | None = None
 
     @property
     def pure_drift(self) -> bool:
@@ -65,6 +71,8 @@ class Term:
 
     def column(self, beta: np.ndarray, r_prime: np.ndarray) -> np.ndarray:
         """The design-matrix column, sign included."""
+        if self.factors is not None:
+            return TermColumns(beta, r_prime)(self)
         beta = np.asarray(beta, dtype=float)
         r_prime = np.asarray(r_prime, dtype=float)
         values = np.asarray(self.regressor(beta, r_prime), dtype=float)
@@ -135,6 +143,56 @@ class ModelForm:
             parts.append(f"{op} {t.name} {t.expression}")
         text = " ".join(parts)
         return f"{equation}' = " + (text[2:] if text.startswith("+ ") else text)
+
+
+class TermColumns:
+    """Terms' design columns at one set of runs (beta [rad], r'), each factor (``|b|``,
+    ``v'^2``, ...) and each product of factors computed once for all the terms asked for.
+
+    ``columns(term)`` is ``term.column(beta, r_prime)``, to the last bit: the regressor's
+    product ``1 * f1 * f2 ...`` is ``f1 * f2 ...`` (a product by 1 is exact), and each factor
+    is computed as the regressor computes it. A term without :attr:`Term.factors` (a
+    hand-written regressor) is evaluated by its regressor.
+    """
+
+    def __init__(self, beta: Any, r_prime: Any) -> None:
+        self.beta, self.r_prime = np.broadcast_arrays(np.asarray(beta, dtype=float),
+                                                      np.asarray(r_prime, dtype=float))
+        self._factors: dict[tuple[str, bool, int], np.ndarray] = {}
+        self._products: dict[tuple[tuple[str, bool, int], ...], np.ndarray] = {}
+
+    def __call__(self, term: Term) -> np.ndarray:
+        if term.factors is None:
+            return term.column(self.beta, self.r_prime)
+        product = self._products.get(term.factors)
+        if product is None:
+            product = self._product(term.factors)
+            self._products[term.factors] = product
+        return term.sign * product          # (a new array: the product is shared)
+
+    def _product(self, factors: tuple[tuple[str, bool, int], ...]) -> np.ndarray:
+        out = None
+        for factor in factors:
+            if factor[0] == "1":
+                continue
+            value = self._factor(factor)
+            out = value if out is None else out * value
+        return np.ones(self.beta.shape) if out is None else out
+
+    def _factor(self, factor: tuple[str, bool, int]) -> np.ndarray:
+        found = self._factors.get(factor)
+        if found is None:
+            var, absolute, power = factor
+            if power != 1:                      # x^n from the factor x (or |x|) itself
+                x = self._factor((var, absolute, 1))
+                found = x ** power
+            elif absolute:
+                found = np.abs(self._factor((var, False, 1)))
+            else:
+                found = (self.beta if var == "b" else _v(self.beta) if var == "v"
+                         else self.r_prime)
+            self._factors[factor] = found
+        return found
 
 
 MODELS: dict[str, ModelForm] = {}
@@ -298,7 +356,7 @@ def parse_term(equation: str, text: str) -> Term:
         return out
 
     return Term(name=name, equation=equation, expression=expression, regressor=regressor,
-                sign=sign, r_order=r_order, beta_order=beta_order)
+                sign=sign, r_order=r_order, beta_order=beta_order, factors=frozen)
 
 
 def _joined(factors: Sequence[tuple[str, bool, int]]) -> str:

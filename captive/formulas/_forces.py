@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..conventions import v_derivative_to_beta
-from ..models import ModelForm, get_model
+from ..models import ModelForm, TermColumns, get_model
 
 __all__ = ["LINEAR_NAMES", "model_forces", "paper_linear_derivatives"]
 
@@ -44,18 +44,23 @@ def model_forces(model: str | ModelForm, coefficients: Mapping[str, float], beta
         ``Y_prime``, ``N_prime`` (and ``X_prime`` when the model has an X equation and any X
         coefficient is given), each an array of the broadcast shape.
     """
-    form = get_model(model)
-    b, r = np.broadcast_arrays(np.asarray(beta, dtype=float), np.asarray(r_prime, dtype=float))
+    return _model_forces(get_model(model), coefficients, TermColumns(beta, r_prime))
+
+
+def _model_forces(form: ModelForm, coefficients: Mapping[str, float],
+                  columns: TermColumns) -> dict[str, np.ndarray]:
+    """:func:`model_forces` at the runs of ``columns`` (the terms' columns there, shared by
+    the forms evaluated at the same runs)."""
     out: dict[str, np.ndarray] = {}
     for eq in form.equations:
         terms = form.equation_terms(eq)
         if eq == "X" and not any(t.name in coefficients for t in terms):
             continue
-        total = np.zeros(b.shape)
+        total = np.zeros(columns.beta.shape)
         for term in terms:
             value = coefficients.get(term.name)
             if value is not None:
-                total = total + float(value) * term.column(b, r)
+                total = total + float(value) * columns(term)
         out[RESPONSE[eq]] = total
     return out
 

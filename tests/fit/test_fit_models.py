@@ -151,3 +151,24 @@ def test_built_in_forms_are_declared_as_printed_and_checked():
         check_form(declare("bad", description="", Y=("Yb = b", "Ybb = b^2")))
     with pytest.raises(captive.FitError, match="X equation is not even"):
         check_form(declare("bad", description="", X=("Xv = v'",)))
+
+
+def test_term_columns_are_each_terms_regressor_to_the_last_bit():
+    """TermColumns shares factors between terms; each column must still be the regressor's
+    own ``sign * 1 * f1 * f2 ...``, bit for bit (zeros of both signs and NaN included), and a
+    term without factors falls back to its regressor."""
+    from dataclasses import replace
+
+    from captive.models import MODELS, TermColumns
+
+    rng = np.random.default_rng(7)
+    beta = np.r_[rng.normal(0, 0.3, 200), 0.0, -0.0, np.nan, 0.2]
+    r_prime = np.r_[rng.normal(0, 0.5, 200), -0.0, 0.0, 0.4, np.nan]
+    columns = TermColumns(beta, r_prime)
+    for form in MODELS.values():
+        for term in form.terms:
+            by_regressor = term.sign * np.ones(beta.shape) * term.regressor(beta, r_prime)
+            assert columns(term).tobytes() == by_regressor.tobytes(), term.name
+            bare = replace(term, factors=None)
+            assert columns(bare).tobytes() == by_regressor.tobytes(), term.name
+    assert np.shares_memory(columns(MODELS["linear"].term("Yb")), beta) is False
