@@ -45,7 +45,7 @@ References
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any
@@ -1130,15 +1130,75 @@ def _solve_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
     """:func:`_fit_equations` with each covariance as ``(names, matrix)``; ``run_ids`` (the
     run ids, for RLM's down-weighted runs) may be a callable that gives them; ``columns``:
     each term's regressor at the runs, if made already."""
+    solution = _solve_estimates(form, chosen, fixed, arrays, beta, r_prime, method=method,
+                                staged=staged, robust_norm=robust_norm, alpha=alpha,
+                                campaign=campaign, run_ids=run_ids, columns=columns)
+    vif, diags, resid_cols = solution.summaries()
+    coef_rows = [{**row, "vif": value} for row, value in zip(solution.coef_rows, vif,
+                                                             strict=True)]
+    return (coef_rows, diags, solution.covs, solution.problems, solution.down, resid_cols)
+
+
+@dataclass
+class _EquationFit:
+    """One equation as solved, with what its diagnostics and residuals are made from."""
+    X: np.ndarray
+    y: np.ndarray
+    y_obs: np.ndarray
+    w: np.ndarray
+    w_abs: np.ndarray
+    solved: _Solved
+    problem: EquationProblem
+    stages: tuple[tuple[np.ndarray, np.ndarray], ...]
+    used: np.ndarray
+
+
+@dataclass
+class _Solution:
+    """The estimates of every equation (``coef_rows`` without their ``vif``, ``covs``,
+    ``problems``, ``down``); :meth:`summaries` makes the rest."""
+    coef_rows: list[dict[str, Any]]
+    covs: dict[str, tuple[list[str], np.ndarray]]
+    problems: dict[str, EquationProblem]
+    down: dict[str, dict[str, float]]
+    equations: dict[str, _EquationFit]
+    method: str
+    staged: bool
+
+    def summaries(self) -> tuple[list[float], dict[str, dict[str, Any]],
+                                 dict[str, np.ndarray]]:
+        """Each coefficient row's VIF, the diagnostics per equation and the residual columns
+        (``<eq>_resid, <eq>_loo, <eq>_weight``)."""
+        vifs: dict[str, np.ndarray] = {}
+        diags: dict[str, dict[str, Any]] = {}
+        resid_cols: dict[str, np.ndarray] = {}
+        for eq, part in self.equations.items():
+            vifs[eq], diags[eq], resid, loo = _equation_summary(part, self.method, self.staged)
+            resid_cols[f"{eq}_resid"] = resid
+            resid_cols[f"{eq}_loo"] = loo
+            resid_cols[f"{eq}_weight"] = part.solved.weights
+        position = {eq: {n: j for j, n in enumerate(part.problem.names)}
+                    for eq, part in self.equations.items()}
+        vif = [float(vifs[row["equation"]][position[row["equation"]][row["name"]]])
+               if not row["fixed"] else np.nan for row in self.coef_rows]
+        return vif, diags, resid_cols
+
+
+def _solve_estimates(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str, float],
+                     arrays: Mapping[str, _EquationArrays], beta: np.ndarray,
+                     r_prime: np.ndarray, *, method: str, staged: bool,
+                     robust_norm: str | None, alpha: float, campaign: str, run_ids: Any,
+                     columns: dict[str, np.ndarray] | None = None) -> _Solution:
+    """The estimates and their covariance, equation by equation (:func:`_solve_equations`
+    without the diagnostics: :meth:`_Solution.summaries` makes them when asked)."""
     norm = ROBUST_NORMS[robust_norm or "huber"] if method == "rlm" else None
     is_ott = r_prime == 0
     rows_all = np.ones(beta.size, dtype=bool)
     coef_rows: list[dict[str, Any]] = []
-    diags: dict[str, dict[str, Any]] = {}
     covs: dict[str, tuple[list[str], np.ndarray]] = {}
     problems_out: dict[str, EquationProblem] = {}
     down: dict[str, dict[str, float]] = {}
-    resid_cols: dict[str, np.ndarray] = {}
+    parts: dict[str, _EquationFit] = {}
     designs = {}
     for eq in arrays:
         est = [form.term(n) for n in chosen if form.term(n).equation == eq]
@@ -1172,27 +1232,15 @@ def _solve_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
         for cols, rows in stages:
             if len(cols) or not p:
                 used |= rows
-        n_used = int(used.sum())
-        every = n_used == beta.size              # every run in the fit: no selection to make
-        resid = y - X @ solved.params
         problem = EquationProblem(equation=eq, names=tuple(t.name for t in est), X=X, y=y,
                                   weights=solved.weights, stages=tuple(stages),
                                   base_weights=w, weight_scale=float(w_abs.mean()))
-        loo = loo_residuals(problem) if p else resid.copy()
         problems_out[eq] = problem
-        resid_cols[f"{eq}_resid"] = resid
-        resid_cols[f"{eq}_loo"] = loo
-        resid_cols[f"{eq}_weight"] = solved.weights
+        parts[eq] = _EquationFit(X=X, y=y, y_obs=y_obs, w=w, w_abs=w_abs, solved=solved,
+                                 problem=problem, stages=stages, used=used)
 
         q = norm_ppf(1 - alpha / 2) if method == "rlm" else t_ppf(1 - alpha / 2, solved.df)
         se = np.sqrt(np.diag(solved.cov))
-        vif = np.full(p, np.nan)
-        if not staged and p:
-            vif[:] = variance_inflation(X)
-        for cols, rows in stages if staged else ():
-            cols = np.asarray(cols, dtype=int)
-            if cols.size:
-                vif[cols] = variance_inflation(X[np.ix_(np.asarray(rows, dtype=bool), cols)])
         stage_of = {j: (0 if not staged else (1 if est[j].r_order == 0 else 2))
                     for j in range(p)}
         by_name = {t.name: j for j, t in enumerate(est)}
@@ -1203,58 +1251,78 @@ def _solve_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
                 qj = float(np.atleast_1d(q)[j] if np.ndim(q) else q)
                 coef_rows.append({"name": t.name, "value": v, "stderr": s,
                                   "ci_low": v - qj * s, "ci_high": v + qj * s,
-                                  "equation": eq, "fixed": False, "stage": stage_of[j],
-                                  "vif": float(vif[j])})
+                                  "equation": eq, "fixed": False, "stage": stage_of[j]})
             elif t.name in fixed:
                 coef_rows.append({"name": t.name, "value": fixed[t.name], "stderr": np.nan,
                                   "ci_low": np.nan, "ci_high": np.nan, "equation": eq,
-                                  "fixed": True, "stage": 0, "vif": np.nan})
+                                  "fixed": True, "stage": 0})
         names = [t.name for t in est]
         covs[eq] = (names, solved.cov)
-
-        r_used = resid if every else resid[used]
-        ss_res = float(np.sum(r_used**2))
-        y_used = y_obs if every else y_obs[used]
-        wn = w if every else w[used]
-        if method == "wls":
-            mean_w = float(np.sum(wn * y_used) / np.sum(wn))
-            ss_tot = float(np.sum(wn * (y_used - mean_w) ** 2))
-            ss_fit = float(np.sum(wn * r_used**2))
-        else:
-            ss_tot = float(np.sum((y_used - y_used.mean()) ** 2))
-            ss_fit = ss_res
-        dof = n_used - p
-        ssr_w = float(np.sum(wn * r_used**2))
-        if method == "rlm" or ssr_w <= 0:
-            aic = bic = np.nan
-        else:
-            llf = (-0.5 * n_used * (np.log(2 * np.pi) + np.log(ssr_w / n_used) + 1)
-                   + 0.5 * float(np.sum(np.log(wn))))
-            aic, bic = -2 * llf + 2 * p, -2 * llf + p * np.log(n_used)
-        loo_used = loo if every else loo[used]
-        design = X if every and method != "wls" else (
-            X[used] * (np.sqrt(wn)[:, None] if method == "wls" else 1.0))
-        diags[eq] = {
-            "n": n_used, "p": p, "df_resid": dof, "rmse": np.sqrt(ss_res / n_used),
-            "sigma": solved.sigma,
-            "r2_centred": 1.0 - ss_fit / ss_tot if ss_tot > 0 else np.nan,
-            "condition_number": _condition_number(design),
-            "condition_number_scaled": (_condition_number(design / np.linalg.norm(design,
-                                                                                  axis=0))
-                                        if p else 1.0),
-            "max_vif": (float(vif.max()) if not np.isnan(vif).any() else float(np.nanmax(vif)))
-            if p else np.nan,
-            "aic": aic, "bic": bic,
-            "loo_rmse": float(np.sqrt(np.mean(loo_used**2))),
-            "chi2_reduced": (float(np.sum(w_abs[used] * r_used**2) / dof)
-                             if method == "wls" and dof > 0 else np.nan)}
         if method == "rlm":
             low = solved.weights < _FULL_WEIGHT
             order = np.argsort(solved.weights[low], kind="stable")
             ids = (run_ids() if callable(run_ids) else run_ids)[low][order]
             down[eq] = {str(k): float(v) for k, v in zip(ids, solved.weights[low][order],
                                                          strict=True)}
-    return coef_rows, diags, covs, problems_out, down, resid_cols
+    return _Solution(coef_rows=coef_rows, covs=covs, problems=problems_out, down=down,
+                     equations=parts, method=method, staged=staged)
+
+
+def _equation_summary(part: _EquationFit, method: str, staged: bool
+                      ) -> tuple[np.ndarray, dict[str, Any], np.ndarray, np.ndarray]:
+    """One equation's VIF per estimated term, diagnostics, residuals and leave-one-out
+    residuals."""
+    X, y, y_obs, w, w_abs, solved = part.X, part.y, part.y_obs, part.w, part.w_abs, part.solved
+    used, stages = part.used, part.stages
+    n, p = X.shape
+    n_used = int(used.sum())
+    every = n_used == n                      # every run in the fit: no selection to make
+    resid = y - X @ solved.params
+    loo = loo_residuals(part.problem) if p else resid.copy()
+    vif = np.full(p, np.nan)
+    if not staged and p:
+        vif[:] = variance_inflation(X)
+    for cols, rows in stages if staged else ():
+        cols = np.asarray(cols, dtype=int)
+        if cols.size:
+            vif[cols] = variance_inflation(X[np.ix_(np.asarray(rows, dtype=bool), cols)])
+    r_used = resid if every else resid[used]
+    ss_res = float(np.sum(r_used**2))
+    y_used = y_obs if every else y_obs[used]
+    wn = w if every else w[used]
+    if method == "wls":
+        mean_w = float(np.sum(wn * y_used) / np.sum(wn))
+        ss_tot = float(np.sum(wn * (y_used - mean_w) ** 2))
+        ss_fit = float(np.sum(wn * r_used**2))
+    else:
+        ss_tot = float(np.sum((y_used - y_used.mean()) ** 2))
+        ss_fit = ss_res
+    dof = n_used - p
+    ssr_w = float(np.sum(wn * r_used**2))
+    if method == "rlm" or ssr_w <= 0:
+        aic = bic = np.nan
+    else:
+        llf = (-0.5 * n_used * (np.log(2 * np.pi) + np.log(ssr_w / n_used) + 1)
+               + 0.5 * float(np.sum(np.log(wn))))
+        aic, bic = -2 * llf + 2 * p, -2 * llf + p * np.log(n_used)
+    loo_used = loo if every else loo[used]
+    design = X if every and method != "wls" else (
+        X[used] * (np.sqrt(wn)[:, None] if method == "wls" else 1.0))
+    diag = {
+        "n": n_used, "p": p, "df_resid": dof, "rmse": np.sqrt(ss_res / n_used),
+        "sigma": solved.sigma,
+        "r2_centred": 1.0 - ss_fit / ss_tot if ss_tot > 0 else np.nan,
+        "condition_number": _condition_number(design),
+        "condition_number_scaled": (_condition_number(design / np.linalg.norm(design,
+                                                                              axis=0))
+                                    if p else 1.0),
+        "max_vif": (float(vif.max()) if not np.isnan(vif).any() else float(np.nanmax(vif)))
+        if p else np.nan,
+        "aic": aic, "bic": bic,
+        "loo_rmse": float(np.sqrt(np.mean(loo_used**2))),
+        "chi2_reduced": (float(np.sum(w_abs[used] * r_used**2) / dof)
+                         if method == "wls" and dof > 0 else np.nan)}
+    return vif, diag, resid, loo
 
 
 _COEFFICIENT_COLUMNS = ("value", "stderr", "ci_low", "ci_high", "equation", "fixed", "stage",
@@ -1268,9 +1336,73 @@ def _coefficient_columns(coef_rows: Sequence[Mapping[str, Any]]) -> dict[str, li
 def _coefficient_frame(coef_rows: Sequence[Mapping[str, Any]]) -> pd.DataFrame:
     """The coefficient table (the frame ``DataFrame(rows).set_index("name")`` gives, made
     from columns: the same dtypes and values, in a sixth of the time)."""
-    columns = _coefficient_columns(coef_rows)
+    return _columns_frame(_coefficient_columns(coef_rows))
+
+
+def _columns_frame(columns: Mapping[str, list[Any]]) -> pd.DataFrame:
+    """The coefficient table of :func:`_coefficient_columns`."""
     return pd.DataFrame({k: columns[k] for k in _COEFFICIENT_COLUMNS},
                         index=pd.Index(columns["name"]))
+
+
+class _Later:
+    """A value made by ``make()`` on the first call, and kept."""
+
+    def __init__(self, make: Callable[[], Any]) -> None:
+        self._make: Callable[[], Any] | None = make
+        self._value: Any = None
+
+    def __call__(self) -> Any:
+        if self._make is not None:
+            self._value = self._make()
+            self._make = None
+        return self._value
+
+
+class _LazyMapping(Mapping[str, Any]):
+    """A mapping made by ``make()`` when first read (a fit's diagnostics, its residual
+    columns)."""
+
+    def __init__(self, make: Callable[[], Mapping[str, Any]]) -> None:
+        self._made = _Later(make)
+
+    def __getitem__(self, key: str) -> Any:
+        return self._made()[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._made())
+
+    def __len__(self) -> int:
+        return len(self._made())
+
+    def __repr__(self) -> str:
+        return repr(self._made())
+
+
+class _LazyColumns(Mapping[str, list[Any]]):
+    """Columns of plain values, one of them (``later``) made by ``make()`` when first read:
+    the coefficient columns, whose VIF a batch's second fit never reads."""
+
+    def __init__(self, columns: dict[str, list[Any]], later: str,
+                 make: Callable[[], list[Any]]) -> None:
+        self._columns = columns
+        self._later = later
+        self._make = _Later(make)
+
+    def __getitem__(self, key: str) -> list[Any]:
+        if key == self._later:
+            return self._make()
+        return self._columns[key]
+
+    def __iter__(self) -> Iterator[str]:
+        yield from self._columns
+        yield self._later
+
+    def __len__(self) -> int:
+        return len(self._columns) + 1
+
+    def __repr__(self) -> str:
+        return repr(dict(self))
 
 
 _INTEGER_DIAGNOSTICS = ("n", "p", "df_resid")
@@ -1447,12 +1579,21 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
             w_abs = np.ones(beta.size)
         arrays[eq] = _EquationArrays(y_obs=np.asarray(campaign.column(RESPONSE[eq]),
                                                       dtype=float), weights=w_abs)
-    fitted = _solve_equations(form, chosen, fixed, arrays, beta, r_prime, method=method,
-                              staged=staged, robust_norm=robust_norm, alpha=alpha,
-                              campaign=campaign.name,
-                              run_ids=lambda: campaign.runs.index.astype(str),
-                              columns=columns)
-    coef_rows, diags, covs, problems_out, down, resid_cols = fitted
+    solution = _solve_estimates(form, chosen, fixed, arrays, beta, r_prime, method=method,
+                                staged=staged, robust_norm=robust_norm, alpha=alpha,
+                                campaign=campaign.name,
+                                run_ids=lambda: campaign.runs.index.astype(str),
+                                columns=columns)
+    coef_rows, covs, problems_out, down = (solution.coef_rows, solution.covs,
+                                           solution.problems, solution.down)
+    # the VIF, the diagnostics and the residuals (leave-one-out included) made when first
+    # read: a batch's second fit of a campaign reads none of them
+    summaries = _Later(solution.summaries)
+    coefficient_columns = _LazyColumns(
+        {key: [row[key] for row in coef_rows] for key in ("name", *_COEFFICIENT_COLUMNS)
+         if key != "vif"}, "vif", lambda: summaries()[0])
+    diags = _LazyMapping(lambda: summaries()[1])
+    resid_cols = _LazyMapping(lambda: summaries()[2])
     if not coef_rows:
         raise FitError(f"{campaign.name}: nothing to fit (no terms chosen)")
     if staged:
@@ -1471,8 +1612,8 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
     conventions = Conventions(system="L*d", basis=form.basis,
                               inertia_removed=campaign.inertia_removed, added_mass="measured")
     result = FitResult(campaign=campaign.name, model=form.name,
-                       coefficients=Deferred(lambda: _coefficient_frame(coef_rows),
-                                              _coefficient_columns(coef_rows)),
+                       coefficients=Deferred(lambda: _columns_frame(coefficient_columns),
+                                              coefficient_columns),
                        diagnostics=Deferred(lambda: _diagnostic_frame(diags), diags),
                        conventions=conventions, omitted=omitted,
                        n_runs=campaign.n_runs, method=method, alpha=alpha,

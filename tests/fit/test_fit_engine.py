@@ -67,3 +67,43 @@ def test_a_resample_without_rat_runs_fails_cleanly():
     c[~OTT] = 0
     theta = batched_estimates(_joint(), np.vstack([c, np.ones(Y.size)]))
     assert np.isnan(theta[0]).all() and np.isfinite(theta[1]).all()
+
+
+def test_a_fits_diagnostics_are_made_when_read_and_equal_the_eager_ones(monkeypatch):
+    """fit() makes the VIF, diagnostics and residuals (leave-one-out included) when first
+    read; the coefficients and covariance are there without them, and the numbers made later
+    are, to the last bit, those of the eager path (_fit_equations, as a conversion uses)."""
+    import importlib
+
+    from captive._lazy import data_of
+
+    fit_module = importlib.import_module("captive.fit")   # (captive.fit is also the function)
+
+    from ._synth import make_campaign
+
+    campaign = make_campaign("inoue1981", noise=0.002, seed=3)
+    calls = []
+    original = fit_module.loo_residuals
+    monkeypatch.setattr(fit_module, "loo_residuals",
+                        lambda problem: calls.append(problem.equation) or original(problem))
+    result = fit_module.fit(campaign, "inoue1981")
+    data = fit_module._coefficient_data(result)
+    values, stderr = list(data["value"]), list(data["stderr"])
+    assert fit_module._covariance_data(result)["Y"][1].shape == (5, 5)
+    assert calls == []                           # nothing read that needs them
+    diagnostics = data_of(result, "diagnostics")
+    assert diagnostics["Y"]["loo_rmse"] > 0 and calls == ["Y", "N"]
+
+    form = result.form
+    beta, r = campaign.column("beta"), campaign.column("r_prime")
+    arrays = {eq: fit_module._EquationArrays(np.asarray(campaign.column(f"{eq}_prime")),
+                                             np.ones(beta.size)) for eq in ("Y", "N")}
+    rows, diags, _, _, _, resid = fit_module._fit_equations(
+        form, list(form.names), {}, arrays, beta, r, method="ols", staged=False,
+        robust_norm=None, alpha=0.05, campaign="c", run_ids=None)
+    assert [row["value"] for row in rows] == values
+    assert [row["stderr"] for row in rows] == stderr
+    assert [row["vif"] for row in rows] == list(data["vif"])
+    assert {eq: dict(d) for eq, d in diagnostics.items()} == diags
+    for name, column in resid.items():
+        assert column.tobytes() == np.asarray(result.residuals[name]).tobytes()
