@@ -47,6 +47,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ._memo import tested_levels
 from ._plain import records
 from ._repr import Brief
 from ._table import Table
@@ -69,7 +70,7 @@ from .across import (
 )
 from .across import linear_derivatives as across_linear
 from .across import nonlinear_derivatives as across_nonlinear
-from .campaign import R_PRIME_TOLERANCE, Campaign, load_campaign, nominal_levels
+from .campaign import R_PRIME_TOLERANCE, Campaign, load_campaign
 from .errors import CampaignError, CaptiveError
 from .fit import FitResult, fit
 from .formulas import (
@@ -225,7 +226,7 @@ def curve_domain(campaign: Campaign, n_beta: int = N_BETA) -> pd.DataFrame:
 def _domain_arrays(campaign: Campaign, n_beta: int, *, pure_drift_only: bool = False
                    ) -> tuple[np.ndarray, np.ndarray]:
     """``(r', beta)`` of :func:`curve_domain` as arrays (only r' = 0 when asked)."""
-    r = nominal_levels(campaign.column("r_prime"), R_PRIME_TOLERANCE)
+    r = tested_levels(campaign, "r_prime", R_PRIME_TOLERANCE)
     b = campaign.column("beta")
     rs, bs = [], []
     for level in np.unique(r):

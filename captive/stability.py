@@ -36,6 +36,7 @@ from ._table import Table
 from .campaign import Campaign
 from .fit import FitResult
 from .formulas import REGISTRY, Estimate, estimate_all, paper_linear_derivatives
+from .formulas._forces import _linear_term_names
 
 __all__ = ["course_stability", "criterion_interval", "stability_index", "stability_uncertainty"]
 
@@ -114,6 +115,7 @@ def criterion_interval(result: FitResult, mass_prime: float | None,
     c = criterion(params)
     if not math.isfinite(c):
         return nan
+    linear = _linear_term_names(result.form)
     diagnostics = _diagnostic_data(result)
     parts, dofs = [], []
     for eq, (cov_names, cov) in _covariance_data(result).items():
@@ -123,6 +125,8 @@ def criterion_interval(result: FitResult, mass_prime: float | None,
         names = [cov_names[i] for i in where]
         grad = np.zeros(len(names))
         for j, name in enumerate(names):
+            if name not in linear:
+                continue        # C does not depend on it: C - C below, exactly 0 (C is finite)
             h = max(abs(params[name]) * 1e-3, 1e-6)
             up, down = dict(params), dict(params)
             up[name] += h

@@ -81,15 +81,17 @@ from scipy import special
 from ._distributions import f_sf
 from ._lazy import Deferred, defer_fields, deferred
 from ._lsq import EquationProblem
+from ._memo import tested_levels
 from ._plain import records, to_plain
 from ._repr import Brief
 from ._warn import warn
-from .campaign import BETA_DEG_TOLERANCE, R_PRIME_TOLERANCE, Campaign, nominal_levels
+from .campaign import BETA_DEG_TOLERANCE, R_PRIME_TOLERANCE, Campaign
 from .conditions import SPEED_TOLERANCE, speed_levels
 from .conventions import force_scale, moment_scale
 from .errors import CampaignWarning, UncertaintyError
 from .fit import FitResult, fit
 from .formulas import paper_linear_derivatives
+from .formulas._forces import _linear_term_names
 
 __all__ = ["COVERAGE", "DISTRIBUTIONS", "SOURCES", "MonteCarloResult", "RepeatAnalysis",
            "Source", "UncertaintyBudget", "UncertaintyInputs", "coverage_factor",
@@ -511,19 +513,36 @@ class RepeatAnalysis(Brief):
 
 
 def setting_ids(campaign: Campaign) -> np.ndarray:
-    """An integer per run, equal for runs at the same setting (test, U, beta, r')."""
+    """An integer per run, equal for runs at the same setting (test, U, beta, r'), numbered in
+    the order the settings first appear."""
     column = campaign.column
-    parts = [pd.factorize(column("test"))[0],
-             pd.factorize(np.round(speed_levels(np.asarray(column("U"), dtype=float),
-                                                SPEED_TOLERANCE), 9))[0],
-             pd.factorize(np.round(nominal_levels(np.asarray(column("beta_deg"), dtype=float),
-                                                  BETA_DEG_TOLERANCE), 9))[0],
-             pd.factorize(np.round(nominal_levels(np.asarray(column("r_prime"), dtype=float),
-                                                  R_PRIME_TOLERANCE), 9))[0]]
+    parts = [_codes(column("test")),
+             _codes(np.round(speed_levels(np.asarray(column("U"), dtype=float),
+                                          SPEED_TOLERANCE), 9)),
+             _codes(np.round(tested_levels(campaign, "beta_deg", BETA_DEG_TOLERANCE), 9)),
+             _codes(np.round(tested_levels(campaign, "r_prime", R_PRIME_TOLERANCE), 9))]
     combined = np.zeros(campaign.n_runs, dtype=np.int64)
     for codes in parts:
         combined = combined * (int(codes.max()) + 1) + codes
-    return pd.factorize(combined)[0]
+    return _first_seen_codes(combined)
+
+
+def _codes(values: np.ndarray) -> np.ndarray:
+    """Codes 0 ... m-1 of the m distinct values (in any order: only equality counts);
+    ``pandas.factorize`` for text, by a sort for numbers (fewer calls for short columns)."""
+    values = np.asarray(values)
+    if values.dtype.kind not in "fiub":
+        return pd.factorize(values)[0]
+    return np.unique(values, return_inverse=True)[1].reshape(-1)
+
+
+def _first_seen_codes(values: np.ndarray) -> np.ndarray:
+    """``pandas.factorize(values)[0]`` of integers: codes numbered in the order the values
+    first appear."""
+    _, first, inverse = np.unique(values, return_index=True, return_inverse=True)
+    rank = np.empty(first.size, dtype=np.int64)
+    rank[np.argsort(first, kind="stable")] = np.arange(first.size)
+    return rank[inverse.reshape(-1)]
 
 
 _PRIME = {"X": "X_prime", "Y": "Y_prime", "N": "N_prime"}
@@ -970,7 +989,16 @@ def _criterion_gradient(chain: _Chain, campaign: Campaign, result: FitResult,
     """dC / d theta at the fitted values (C is bilinear in the derivatives: exact)."""
     params = dict(params) if params is not None else _params(result)
     grad = np.zeros(len(chain.names))
+    linear = _linear_term_names(result.form)
+    at_fit = math.nan
     for j, name in enumerate(chain.names):
+        if name not in linear:
+            # C does not depend on it: the difference below would be C - C, exactly 0 (NaN
+            # when C is)
+            if math.isnan(at_fit):
+                at_fit = _criterion(result, params, campaign)
+            grad[j] = 0.0 if math.isfinite(at_fit) else math.nan
+            continue
         h = float(steps[j]) if steps[j] > 0 else 1e-6
         up, down = dict(params), dict(params)
         up[name] += h

@@ -368,3 +368,32 @@ def test_linear_map_reproduces_the_fit(case, options):
         theta = _response_map(problem) @ problem.y
         assert theta == pytest.approx(result.params[list(problem.names)].to_numpy(),
                                       rel=1e-9, abs=1e-12), eq
+
+
+def test_setting_ids_number_the_settings_as_they_first_appear():
+    """setting_ids against pandas grouping the (test, U, beta, r') levels by hand: the same
+    settings, numbered in the order they first appear (the repeat table's order)."""
+    from captive.campaign import BETA_DEG_TOLERANCE, R_PRIME_TOLERANCE, nominal_levels
+    from captive.conditions import SPEED_TOLERANCE, speed_levels
+    from captive.uncertainty import setting_ids
+
+    rng = np.random.default_rng(5)
+    n = 60
+    r = rng.choice([0.0, 0.2, -0.4, 0.6], n) + rng.normal(0, 0.002, n)
+    runs = pd.DataFrame({
+        "run": [f"R{i:02d}" for i in range(n)], "test": np.where(r == 0, "OTT", "RAT"),
+        "U": rng.choice([0.3, 0.5], n) * (1 + rng.normal(0, 0.002, n)),
+        "beta_deg": rng.choice([-10.0, 0.0, 5.0, 10.0], n), "r_prime": r,
+        "X": 0.0, "Y": rng.normal(size=n), "N": rng.normal(size=n)})
+    from captive.campaign import LoadCondition, Ship
+
+    campaign = captive.Campaign.from_runs(
+        runs, ship=Ship("H", 2.5, 0.408),
+        condition=LoadCondition(d_m=0.171, C_B=0.773), rho=1000.0, inertia_corrected=True)
+    keys = pd.DataFrame({
+        "test": runs["test"],
+        "U": np.round(speed_levels(runs["U"].to_numpy(), SPEED_TOLERANCE), 9),
+        "beta": np.round(nominal_levels(runs["beta_deg"].to_numpy(), BETA_DEG_TOLERANCE), 9),
+        "r": np.round(nominal_levels(runs["r_prime"].to_numpy(), R_PRIME_TOLERANCE), 9)})
+    expected = pd.factorize(pd.MultiIndex.from_frame(keys))[0]
+    assert setting_ids(campaign).tolist() == expected.tolist()

@@ -99,6 +99,13 @@ def paper_linear_derivatives(model: str | ModelForm,
 _LINEAR_TERMS: dict[int, tuple[ModelForm, Any]] = {}
 
 
+def _linear_term_names(form: ModelForm) -> frozenset[str]:
+    """The terms :func:`paper_linear_derivatives` may read: no other coefficient of the form
+    moves the linear derivatives (or C, which is made of them)."""
+    return frozenset(name for _, _, candidates in _linear_terms(form)
+                     for name, _ in candidates)
+
+
 def _linear_terms(form: ModelForm) -> tuple[tuple[str, int, tuple[tuple[str, float], ...]], ...]:
     """Per linear derivative: its name, power of beta, and the form's terms of those powers
     (name and printed sign, in the form's order); kept per form object (hashing a form hashes
