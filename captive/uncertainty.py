@@ -85,7 +85,7 @@ from ._memo import tested_levels
 from ._plain import records, to_plain
 from ._repr import Brief
 from ._warn import warn
-from .campaign import BETA_DEG_TOLERANCE, R_PRIME_TOLERANCE, Campaign
+from .campaign import BETA_DEG_TOLERANCE, R_PRIME_TOLERANCE, TEST_TYPES, Campaign
 from .conditions import SPEED_TOLERANCE, speed_levels
 from .conventions import force_scale, moment_scale
 from .errors import CampaignWarning, UncertaintyError
@@ -516,7 +516,7 @@ def setting_ids(campaign: Campaign) -> np.ndarray:
     """An integer per run, equal for runs at the same setting (test, U, beta, r'), numbered in
     the order the settings first appear."""
     column = campaign.column
-    parts = [_codes(column("test")),
+    parts = [_test_codes(column("test")),
              _codes(np.round(speed_levels(np.asarray(column("U"), dtype=float),
                                           SPEED_TOLERANCE), 9)),
              _codes(np.round(tested_levels(campaign, "beta_deg", BETA_DEG_TOLERANCE), 9)),
@@ -534,6 +534,15 @@ def _codes(values: np.ndarray) -> np.ndarray:
     if values.dtype.kind not in "fiub":
         return pd.factorize(values)[0]
     return np.unique(values, return_inverse=True)[1].reshape(-1)
+
+
+def _test_codes(tests: np.ndarray) -> np.ndarray:
+    """Codes of the runs' test types: the type's place in ``TEST_TYPES`` (a comparison a
+    type), :func:`_codes` for any other text."""
+    codes = np.full(len(tests), -1, dtype=np.int64)
+    for k, test in enumerate(TEST_TYPES):
+        codes[tests == test] = k
+    return codes if codes.min(initial=0) >= 0 else _codes(tests)
 
 
 def _first_seen_codes(values: np.ndarray) -> np.ndarray:
@@ -598,7 +607,8 @@ def repeat_runs(result: FitResult, campaign: Campaign, *, alpha: float = 0.05) -
         resid = np.asarray(residuals[f"{eq}_resid"], dtype=float)
         w = np.asarray(residuals[f"{eq}_weight"], dtype=float)
         used = w > 0
-        gi = pd.factorize(ids[used])[0]
+        # the settings of the runs fitted, coded 0 ... m-1 (every run: the ids as they are)
+        gi = ids if used.all() else _first_seen_codes(ids[used])
         e, wu = resid[used], w[used]
         ss_res = float(np.sum(wu * e**2))
         sw = np.bincount(gi, weights=wu)
@@ -800,13 +810,15 @@ class UncertaintyBudget(Brief):
         return "\n".join(lines)
 
 
-def _dof_of(result: FitResult, name: str) -> float:
+def _dofs_of(result: FitResult, names: list[str]) -> list[float]:
+    """The residual degrees of freedom of each coefficient's equation (NaN where none)."""
     from .fit import _coefficient_data, _diagnostic_data
 
     data = _coefficient_data(result)
-    eq = str(data["equation"][data["name"].index(name)])
-    dof = float(_diagnostic_data(result)[eq]["df_resid"])
-    return dof if dof > 0 else math.nan
+    equation_of = dict(zip(data["name"], data["equation"], strict=True))
+    diagnostics = _diagnostic_data(result)
+    dofs = {eq: float(diagnostics[eq]["df_resid"]) for eq in diagnostics}
+    return [dof if dof > 0 else math.nan for dof in (dofs[str(equation_of[n])] for n in names)]
 
 
 def uncertainty_budget(result: FitResult, campaign: Campaign, *, method: str = "sensitivity",
@@ -864,7 +876,7 @@ def uncertainty_budget(result: FitResult, campaign: Campaign, *, method: str = "
     u_a = np.append(np.sqrt(np.diag(cov_a)),
                     math.sqrt(max(float(grad_c @ cov_a @ grad_c), 0.0))
                     if np.isfinite(grad_c).all() else math.nan)
-    dof_a = np.array([_dof_of(result, n) for n in names] + [_dof_c(result, grad_c, cov_a)])
+    dof_a = np.array(_dofs_of(result, names) + [_dof_c(result, grad_c, cov_a)])
 
     # bias part, source by source
     contrib: dict[str, np.ndarray] = {}
