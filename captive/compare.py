@@ -317,30 +317,33 @@ def _force_curve_rms(campaign: Campaign, reference: FitResult,
     estimates = _estimates(campaign, estimates)
     drift_only = not reference.fits_yaw_rate
     curve_r, curve_b = _domain_arrays(campaign, n_beta, pure_drift_only=drift_only)
-    curves = TermColumns(curve_b, curve_r)     # each term's column made once for all sets
-    fitted = _predicted(reference, np.asarray(curve_b, dtype=float),
-                        np.asarray(curve_r, dtype=float), curves)
     b, r = campaign.column("beta"), campaign.column("r_prime")
     keep = r == 0 if drift_only else None
     if keep is not None:
         b, r = b[keep], r[keep]
-    runs = TermColumns(b, r)
+    # every set evaluated at the runs and on the curves together (each term's column made
+    # once for all sets, each value as at the runs or the curves alone)
+    n_runs = b.size
+    both = TermColumns(np.concatenate([b, curve_b]), np.concatenate([r, curve_r]))
+    fitted = {col: values[n_runs:] for col, values in
+              _predicted(reference, both.beta, both.r_prime, both).items()}
+    measured = {}
+    for eq in ("Y", "N"):
+        values = campaign.column(f"{eq}_prime")
+        measured[eq] = values[keep] if keep is not None else values
     rows = []
     for set_name, est in estimates.items():
         model = REGISTRY[set_name].model
         form = get_model(model)
-        at_runs = _model_forces(form, est.values, runs)
-        on_curves = _model_forces(form, est.values, curves)
+        forces = _model_forces(form, est.values, both)
         for eq in ("Y", "N"):
             col = f"{eq}_prime"
             if col not in fitted or curve_b.size == 0:
                 continue
-            measured = campaign.column(col)
-            if keep is not None:
-                measured = measured[keep]
-            span = float(measured.max() - measured.min())
-            rms = float(np.sqrt(np.mean((on_curves[col] - fitted[col]) ** 2)))
-            rms_runs = float(np.sqrt(np.mean((at_runs[f"{eq}_prime"] - measured) ** 2)))
+            at_runs, on_curves = forces[col][:n_runs], forces[col][n_runs:]
+            span = float(measured[eq].max() - measured[eq].min())
+            rms = float(np.sqrt(np.mean((on_curves - fitted[col]) ** 2)))
+            rms_runs = float(np.sqrt(np.mean((at_runs - measured[eq]) ** 2)))
             terms = form.equation_terms(eq)
             rows.append({
                 "campaign": campaign.name, "set": set_name, "model": model, "equation": eq,
@@ -348,7 +351,7 @@ def _force_curve_rms(campaign: Campaign, reference: FitResult,
                 "measured_range": span,
                 "relative": rms / span if span > 0 else math.nan,
                 "relative_runs": rms_runs / span if span > 0 else math.nan,
-                "n_curve_points": int(curve_b.size), "n_runs": len(measured),
+                "n_curve_points": int(curve_b.size), "n_runs": len(measured[eq]),
                 "terms_given": f"{sum(t.name in est.values for t in terms)}/{len(terms)}"})
     return Table.from_rows(rows, _RMS_COLUMNS)
 

@@ -507,7 +507,7 @@ def _predicted(result: FitResult, beta: np.ndarray, r_prime: np.ndarray,
         total = np.zeros(beta.size)
         for term in form.equation_terms(eq):
             if term.name in values:
-                total += values[term.name] * columns(term)
+                total += columns.scaled(term, values[term.name])
         out[RESPONSE[eq]] = total
     return out
 

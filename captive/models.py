@@ -17,6 +17,7 @@ import re
 import tomllib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -103,23 +104,32 @@ class ModelForm:
     description: str
     reference: str = ""
 
-    @property
+    # (the look-ups below are made once a form: a fit and a comparison ask them many times)
+    @cached_property
     def equations(self) -> tuple[str, ...]:
         return tuple(dict.fromkeys(t.equation for t in self.terms))
 
-    @property
+    @cached_property
     def names(self) -> tuple[str, ...]:
         return tuple(t.name for t in self.terms)
 
+    @cached_property
+    def _by_name(self) -> dict[str, Term]:
+        return {t.name: t for t in reversed(self.terms)}      # the first of a name wins
+
+    @cached_property
+    def _by_equation(self) -> dict[str, tuple[Term, ...]]:
+        return {eq: tuple(t for t in self.terms if t.equation == eq) for eq in self.equations}
+
     def term(self, name: str) -> Term:
-        for t in self.terms:
-            if t.name == name:
-                return t
-        raise FitError(f"model {self.name!r} has no term {name!r}; its terms are "
-                       f"{', '.join(self.names)}")
+        found = self._by_name.get(name)
+        if found is None:
+            raise FitError(f"model {self.name!r} has no term {name!r}; its terms are "
+                           f"{', '.join(self.names)}")
+        return found
 
     def equation_terms(self, equation: str) -> tuple[Term, ...]:
-        return tuple(t for t in self.terms if t.equation == equation)
+        return self._by_equation.get(equation, ())
 
     def subset(self, names: Sequence[str], name: str | None = None) -> ModelForm:
         """The same form restricted to the terms ``names`` (in the form's order).
@@ -169,6 +179,18 @@ class TermColumns:
             product = self._product(term.factors)
             self._products[term.factors] = product
         return term.sign * product          # (a new array: the product is shared)
+
+    def scaled(self, term: Term, factor: float) -> np.ndarray:
+        """``factor * self(term)`` to the last bit, in one product: ``(factor * sign) *
+        regressor`` rounds as ``factor * (sign * regressor)`` (the sign is +-1, and rounding
+        is symmetric in sign)."""
+        if term.factors is None:
+            return factor * self(term)
+        product = self._products.get(term.factors)
+        if product is None:
+            product = self._product(term.factors)
+            self._products[term.factors] = product
+        return (factor * term.sign) * product
 
     def _product(self, factors: tuple[tuple[str, bool, int], ...]) -> np.ndarray:
         out = None

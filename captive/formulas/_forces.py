@@ -60,7 +60,7 @@ def _model_forces(form: ModelForm, coefficients: Mapping[str, float],
         for term in terms:
             value = coefficients.get(term.name)
             if value is not None:
-                total = total + float(value) * columns(term)
+                total = total + columns.scaled(term, float(value))
         out[RESPONSE[eq]] = total
     return out
 
