@@ -133,9 +133,18 @@ def _run_conditions_table(conditions: TestConditions, campaign: Campaign) -> Tab
 
 
 def _without_infinite_dof(rows: Any) -> list[dict[str, Any]]:
-    """:func:`_finite_dof` of row dicts."""
-    return [{k: (math.nan if k.startswith("dof") and isinstance(v, float) and math.isinf(v)
-                 else v) for k, v in row.items()} for row in rows]
+    """:func:`_finite_dof` of row dicts (a row with nothing to change is passed on as it
+    is)."""
+    dof_keys: dict[tuple[str, ...], list[str]] = {}      # the ``dof...`` keys of each layout
+    out = []
+    for row in rows:
+        layout = tuple(row)
+        keys = dof_keys.get(layout)
+        if keys is None:
+            keys = dof_keys[layout] = [k for k in layout if k.startswith("dof")]
+        infinite = [k for k in keys if isinstance(row[k], float) and math.isinf(row[k])]
+        out.append({**row, **dict.fromkeys(infinite, math.nan)} if infinite else row)
+    return out
 
 
 def _expanded_table(budget: UncertaintyBudget) -> Table:

@@ -463,11 +463,18 @@ def welch_satterthwaite(contributions: Any, dofs: Any) -> float:
     """Effective degrees of freedom ``u_c^4 / sum(u_i^4 / nu_i)`` (GUM G.4.1, eq G.2b)."""
     u = np.asarray(contributions, dtype=float)
     nu = np.asarray(dofs, dtype=float)
-    uc2 = float(np.sum(u**2))
+    return _welch_satterthwaite_rows(u.reshape(1, -1), nu.reshape(1, -1))[0]
+
+
+def _welch_satterthwaite_rows(u: np.ndarray, nu: np.ndarray) -> list[float]:
+    """:func:`welch_satterthwaite` of each row of ``u`` (contributions) and ``nu``, in one
+    pass: the same numbers as row by row (each row summed on its own)."""
+    uc2 = np.sum(u**2, axis=1).tolist()
     with np.errstate(divide="ignore", invalid="ignore"):
         terms = np.where(np.isinf(nu) | (u == 0), 0.0, u**4 / nu)
-    denom = float(np.sum(terms))
-    return math.inf if denom == 0 else uc2**2 / denom
+    denoms = np.sum(terms, axis=1).tolist()
+    return [math.inf if denom == 0 else c2**2 / denom for c2, denom in zip(uc2, denoms,
+                                                                            strict=True)]
 
 
 def coverage_factor(dof: float, coverage: float = COVERAGE) -> float:
@@ -917,18 +924,27 @@ def uncertainty_budget(result: FitResult, campaign: Campaign, *, method: str = "
         notes.append("robust fit: the per-run sources use the fit's final robust weights")
 
     rows, budget_rows = [], []
-    for j, name in enumerate(quantities):
+    all_parts, parts_ws = [], []
+    for j in range(len(quantities)):
         ua, ub = float(u_a[j]), float(u_b[j])
         parts = [(PRECISION, ua, dof_a[j])] + [
             (s.name, float(contrib[s.name][j]), s.dof) for s in chain.sources.values()]
-        uc = math.sqrt(ua**2 + ub**2) if math.isfinite(ua) and math.isfinite(ub) else math.nan
+        all_parts.append(parts)
         if method == "monte-carlo" and chain.sources:      # WS on the sensitivity parts, scaled
-            parts_ws = [(PRECISION, ua, dof_a[j]), ("bias", ub, _bias_dof(chain, contrib, j))]
+            parts_ws.append([(PRECISION, ua, dof_a[j]),
+                             ("bias", ub, _bias_dof(chain, contrib, j))])
         else:
-            parts_ws = parts
-        dof_eff = welch_satterthwaite([x[1] for x in parts_ws],
-                                      [x[2] if math.isfinite(x[2]) else math.inf
-                                       for x in parts_ws]) if math.isfinite(uc) else math.nan
+            parts_ws.append(parts)
+    # every quantity's Welch-Satterthwaite at once (a quantity's parts are a row)
+    dofs_ws = _welch_satterthwaite_rows(
+        np.array([[x[1] for x in parts] for parts in parts_ws], dtype=float),
+        np.array([[x[2] if math.isfinite(x[2]) else math.inf for x in parts]
+                  for parts in parts_ws], dtype=float))
+    for j, name in enumerate(quantities):
+        ua, ub = float(u_a[j]), float(u_b[j])
+        parts = all_parts[j]
+        uc = math.sqrt(ua**2 + ub**2) if math.isfinite(ua) and math.isfinite(ub) else math.nan
+        dof_eff = dofs_ws[j] if math.isfinite(uc) else math.nan
         k = math.nan if math.isnan(dof_eff) else coverage_factor(dof_eff, coverage)
         value = float(q0[j])
         U = k * uc
