@@ -47,7 +47,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 from typing import Any
 
 import numpy as np
@@ -1239,7 +1239,9 @@ def _solve_estimates(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
         parts[eq] = _EquationFit(X=X, y=y, y_obs=y_obs, w=w, w_abs=w_abs, solved=solved,
                                  problem=problem, stages=stages, used=used)
 
-        q = norm_ppf(1 - alpha / 2) if method == "rlm" else t_ppf(1 - alpha / 2, solved.df)
+        # each parameter's quantile (its stage's degrees of freedom)
+        qs = ([float(norm_ppf(1 - alpha / 2))] * p if method == "rlm"
+              else [_t_quantile(1 - alpha / 2, float(df)) for df in solved.df])
         se = np.sqrt(np.diag(solved.cov))
         stage_of = {j: (0 if not staged else (1 if est[j].r_order == 0 else 2))
                     for j in range(p)}
@@ -1248,7 +1250,7 @@ def _solve_estimates(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
             if t.name in by_name:
                 j = by_name[t.name]
                 v, s = float(solved.params[j]), float(se[j])
-                qj = float(np.atleast_1d(q)[j] if np.ndim(q) else q)
+                qj = qs[j]
                 coef_rows.append({"name": t.name, "value": v, "stderr": s,
                                   "ci_low": v - qj * s, "ci_high": v + qj * s,
                                   "equation": eq, "fixed": False, "stage": stage_of[j]})
@@ -1266,6 +1268,13 @@ def _solve_estimates(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
                                                          strict=True)}
     return _Solution(coef_rows=coef_rows, covs=covs, problems=problems_out, down=down,
                      equations=parts, method=method, staged=staged)
+
+
+@lru_cache(maxsize=1024)
+def _t_quantile(probability: float, df: float) -> float:
+    """Student's t quantile (:func:`captive._distributions.t_ppf`), kept for the few degrees of
+    freedom a batch of campaigns asks again and again."""
+    return float(t_ppf(probability, df))
 
 
 def _equation_summary(part: _EquationFit, method: str, staged: bool
@@ -1425,11 +1434,50 @@ def _residual_frame(campaign: Campaign, beta: np.ndarray, r_prime: np.ndarray,
     return pd.DataFrame(columns, index=runs.index.astype(str))
 
 
+#: Terms chosen (:func:`_choose_terms`) by form, candidates and test matrix: the campaigns of a
+#: test programme are mostly run at one matrix, and the choice depends on nothing else.
+_CHOSEN: dict[tuple[Any, ...], tuple[list[str], dict[str, str], dict[str, str]]] = {}
+_CHOSEN_SIZE = 256
+
+
+def _choice_key(form: ModelForm, beta: np.ndarray, r_prime: np.ndarray,
+                candidates: Sequence[str], staged: bool) -> tuple[Any, ...] | None:
+    """What a choice of terms depends on: the terms as printed, the candidates and a digest
+    of the test matrix; None for a form with a hand-written regressor (not kept)."""
+    import hashlib
+
+    if any(t.factors is None for t in form.terms):
+        return None
+    digest = hashlib.blake2b(digest_size=16)
+    for values in (beta, r_prime):
+        digest.update(np.ascontiguousarray(values, dtype=float).tobytes())
+    terms = tuple((t.name, t.equation, t.factors, t.sign, t.r_order, t.beta_order)
+                  for t in form.terms)
+    return terms, tuple(candidates), staged, beta.shape, digest.digest()
+
+
 def _choose_terms(form: ModelForm, campaign: str, beta: np.ndarray, r_prime: np.ndarray,
                   candidates: list[str], staged: bool, drop: bool,
                   columns: Mapping[str, np.ndarray] | None = None
                   ) -> tuple[list[str], dict[str, str], dict[str, str]]:
-    """The terms to estimate; those left out with their reasons and the runs to add."""
+    """The terms to estimate; those left out with their reasons and the runs to add (a choice
+    made before for the same form, candidates and test matrix is taken as it was)."""
+    key = _choice_key(form, beta, r_prime, candidates, staged) if drop else None
+    found = _CHOSEN.get(key) if key is not None else None
+    if found is None:
+        found = _chosen_terms(form, campaign, beta, r_prime, candidates, staged, drop, columns)
+        if key is not None:
+            if len(_CHOSEN) >= _CHOSEN_SIZE:
+                _CHOSEN.clear()
+            _CHOSEN[key] = found
+    kept, reasons, advice = found
+    return list(kept), dict(reasons), dict(advice)
+
+
+def _chosen_terms(form: ModelForm, campaign: str, beta: np.ndarray, r_prime: np.ndarray,
+                  candidates: list[str], staged: bool, drop: bool,
+                  columns: Mapping[str, np.ndarray] | None = None
+                  ) -> tuple[list[str], dict[str, str], dict[str, str]]:
     is_ott = r_prime == 0
     if staged:
         pure = [n for n in candidates if form.term(n).r_order == 0]

@@ -71,6 +71,7 @@ import math
 import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -477,6 +478,7 @@ def _welch_satterthwaite_rows(u: np.ndarray, nu: np.ndarray) -> list[float]:
                                                                             strict=True)]
 
 
+@lru_cache(maxsize=4096)       # a pure function of two numbers, asked the same ones often
 def coverage_factor(dof: float, coverage: float = COVERAGE) -> float:
     """k = 2 (ITTC, GUM 6.3.3), raised to Student's t for few degrees of freedom.
 

@@ -107,3 +107,31 @@ def test_a_fits_diagnostics_are_made_when_read_and_equal_the_eager_ones(monkeypa
     assert {eq: dict(d) for eq, d in diagnostics.items()} == diags
     for name, column in resid.items():
         assert column.tobytes() == np.asarray(result.residuals[name]).tobytes()
+
+
+def test_a_choice_of_terms_is_kept_by_test_matrix_and_given_as_a_copy():
+    """The terms chosen for a test matrix are kept (a programme's campaigns share one), keyed
+    by the form, the candidates and the matrix itself: another matrix or other candidates are
+    chosen afresh, and changing what a fit was given leaves the kept choice alone."""
+    import importlib
+
+    fit_module = importlib.import_module("captive.fit")
+    from ._synth import make_campaign
+
+    fit_module._CHOSEN.clear()
+    full = make_campaign("inoue1981", noise=0.002, seed=3)
+    ott = full.runs[full.runs["test"] == "OTT"]
+    beta = np.asarray(full.column("beta"))
+    r = np.asarray(full.column("r_prime"))
+    form = fit_module.get_model("inoue1981")
+    names = list(form.names)
+    first = fit_module._choose_terms(form, "a", beta, r, names, False, True)
+    assert len(fit_module._CHOSEN) == 1
+    first[0].clear()
+    again = fit_module._choose_terms(form, "b", beta, r, names, False, True)
+    assert again[0] == names and len(fit_module._CHOSEN) == 1
+    b_ott = np.deg2rad(ott["beta_deg"].to_numpy())
+    drift = fit_module._choose_terms(form, "c", b_ott, np.zeros(b_ott.size), names, False, True)
+    assert "Yr" not in drift[0] and "Yr" in drift[1] and len(fit_module._CHOSEN) == 2
+    fewer = fit_module._choose_terms(form, "d", beta, r, names[1:], False, True)
+    assert fewer[0] == names[1:] and len(fit_module._CHOSEN) == 3
