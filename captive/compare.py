@@ -331,26 +331,33 @@ def _force_curve_rms(campaign: Campaign, reference: FitResult,
     for eq in ("Y", "N"):
         values = campaign.column(f"{eq}_prime")
         measured[eq] = values[keep] if keep is not None else values
-    rows = []
+    sets = []
     for set_name, est in estimates.items():
         model = REGISTRY[set_name].model
         form = get_model(model)
-        forces = _model_forces(form, est.values, both)
-        for eq in ("Y", "N"):
-            col = f"{eq}_prime"
-            if col not in fitted or curve_b.size == 0:
-                continue
-            at_runs, on_curves = forces[col][:n_runs], forces[col][n_runs:]
+        sets.append((set_name, est, model, form, _model_forces(form, est.values, both)))
+    # the RMS of every set at once, a row a set (each row's mean as the set's alone)
+    rms: dict[str, list[float]] = {}
+    rms_runs: dict[str, list[float]] = {}
+    for eq in ("Y", "N"):
+        col = f"{eq}_prime"
+        if col not in fitted or curve_b.size == 0 or not sets:
+            continue
+        forces = np.stack([found[col] for *_, found in sets])
+        rms[eq] = np.sqrt(np.mean((forces[:, n_runs:] - fitted[col]) ** 2, axis=1)).tolist()
+        rms_runs[eq] = np.sqrt(np.mean((forces[:, :n_runs] - measured[eq]) ** 2,
+                                       axis=1)).tolist()
+    rows = []
+    for k, (set_name, est, model, form, _) in enumerate(sets):
+        for eq in rms:
             span = float(measured[eq].max() - measured[eq].min())
-            rms = float(np.sqrt(np.mean((on_curves - fitted[col]) ** 2)))
-            rms_runs = float(np.sqrt(np.mean((at_runs - measured[eq]) ** 2)))
             terms = form.equation_terms(eq)
             rows.append({
                 "campaign": campaign.name, "set": set_name, "model": model, "equation": eq,
-                "reference": reference.model, "rms": rms, "rms_runs": rms_runs,
+                "reference": reference.model, "rms": rms[eq][k], "rms_runs": rms_runs[eq][k],
                 "measured_range": span,
-                "relative": rms / span if span > 0 else math.nan,
-                "relative_runs": rms_runs / span if span > 0 else math.nan,
+                "relative": rms[eq][k] / span if span > 0 else math.nan,
+                "relative_runs": rms_runs[eq][k] / span if span > 0 else math.nan,
                 "n_curve_points": int(curve_b.size), "n_runs": len(measured[eq]),
                 "terms_given": f"{sum(t.name in est.values for t in terms)}/{len(terms)}"})
     return Table.from_rows(rows, _RMS_COLUMNS)
