@@ -227,14 +227,26 @@ def _domain_arrays(campaign: Campaign, n_beta: int, *, pure_drift_only: bool = F
                    ) -> tuple[np.ndarray, np.ndarray]:
     """``(r', beta)`` of :func:`curve_domain` as arrays (only r' = 0 when asked)."""
     r = tested_levels(campaign, "r_prime", R_PRIME_TOLERANCE)
-    b = campaign.column("beta")
+    b = np.asarray(campaign.column("beta"), dtype=float)
+    levels, at_level = np.unique(r, return_inverse=True)
+    low = np.full(levels.size, np.inf)
+    high = np.full(levels.size, -np.inf)
+    np.minimum.at(low, at_level.reshape(-1), b)         # each level's tested extremes
+    np.maximum.at(high, at_level.reshape(-1), b)
+    keep = np.flatnonzero(levels == 0) if pure_drift_only else np.arange(levels.size)
+    spread = keep[high[keep] > low[keep]]
+    grids = {}
+    if spread.size and n_beta > 1 and np.all((high[spread] - low[spread]) / (n_beta - 1) > 0):
+        # one linspace for every level with a spread: each row as the level's own call (no
+        # zero step, which linspace would treat apart)
+        grids = dict(zip(spread.tolist(), np.linspace(low[spread], high[spread], n_beta,
+                                                       axis=1), strict=True))
     rs, bs = [], []
-    for level in np.unique(r):
-        if pure_drift_only and level != 0:
-            continue
-        at = b[r == level]
-        grid = np.linspace(at.min(), at.max(), n_beta if at.max() > at.min() else 1)
-        rs.append(np.full(grid.size, float(level)))
+    for k in keep.tolist():
+        grid = grids.get(k)
+        if grid is None:
+            grid = np.linspace(low[k], high[k], n_beta if high[k] > low[k] else 1)
+        rs.append(np.full(grid.size, float(levels[k])))
         bs.append(grid)
     if not rs:
         return np.empty(0), np.empty(0)
@@ -347,10 +359,11 @@ def _force_curve_rms(campaign: Campaign, reference: FitResult,
         rms[eq] = np.sqrt(np.mean((forces[:, n_runs:] - fitted[col]) ** 2, axis=1)).tolist()
         rms_runs[eq] = np.sqrt(np.mean((forces[:, :n_runs] - measured[eq]) ** 2,
                                        axis=1)).tolist()
+    spans = {eq: float(measured[eq].max() - measured[eq].min()) for eq in rms}
     rows = []
     for k, (set_name, est, model, form, _) in enumerate(sets):
         for eq in rms:
-            span = float(measured[eq].max() - measured[eq].min())
+            span = spans[eq]
             terms = form.equation_terms(eq)
             rows.append({
                 "campaign": campaign.name, "set": set_name, "model": model, "equation": eq,

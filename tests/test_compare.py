@@ -318,3 +318,28 @@ def test_load_campaigns_and_cli_compare(tmp_path, fleet, capsys):
     assert "course stability" in out and "kijima1990" in out
     assert main(["compare", str(tmp_path / "nothing")]) == 2
     assert "no such campaign" in capsys.readouterr().err
+
+
+def test_the_curve_domain_is_each_levels_own_linspace_to_the_last_bit():
+    """_domain_arrays makes every level's grid in one linspace; each must be the level's own
+    ``linspace(min, max, n)`` (one point for a level run at a single drift angle), levels in
+    ascending order, r' = 0 alone when asked."""
+    from captive.campaign import R_PRIME_TOLERANCE, nominal_levels
+    from captive.compare import _domain_arrays
+
+    base = campaign(KIJIMA_TRUTH, noise=0.01)
+    table = base.runs.reset_index()
+    single = table[table["test"] == "RAT"].iloc[[0]].copy()
+    single["r_prime"] = 0.95                      # a level run at one drift angle only
+    single["run"] = "single"
+    camp = Campaign.from_runs(pd.concat([table, single], ignore_index=True), ship=base.ship,
+                              condition=base.condition, rho=RHO, inertia_corrected=True)
+    r = nominal_levels(camp.column("r_prime"), R_PRIME_TOLERANCE)
+    b = camp.column("beta")
+    for drift_only in (False, True):
+        levels = [0.0] if drift_only else sorted(set(r.tolist()))
+        grids = [np.linspace(b[r == v].min(), b[r == v].max(),
+                             25 if b[r == v].max() > b[r == v].min() else 1) for v in levels]
+        got_r, got_b = _domain_arrays(camp, 25, pure_drift_only=drift_only)
+        assert got_b.tobytes() == np.concatenate(grids).tobytes()
+        assert got_r.tolist() == [v for v, g in zip(levels, grids) for _ in g]
