@@ -71,6 +71,7 @@ import math
 import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -81,15 +82,17 @@ from scipy import special
 from ._distributions import f_sf
 from ._lazy import Deferred, defer_fields, deferred
 from ._lsq import EquationProblem
+from ._memo import tested_levels
 from ._plain import records, to_plain
 from ._repr import Brief
 from ._warn import warn
-from .campaign import BETA_DEG_TOLERANCE, R_PRIME_TOLERANCE, Campaign, nominal_levels
+from .campaign import BETA_DEG_TOLERANCE, R_PRIME_TOLERANCE, TEST_TYPES, Campaign
 from .conditions import SPEED_TOLERANCE, speed_levels
 from .conventions import force_scale, moment_scale
 from .errors import CampaignWarning, UncertaintyError
 from .fit import FitResult, fit
 from .formulas import paper_linear_derivatives
+from .formulas._forces import _linear_term_names
 
 __all__ = ["COVERAGE", "DISTRIBUTIONS", "SOURCES", "MonteCarloResult", "RepeatAnalysis",
            "Source", "UncertaintyBudget", "UncertaintyInputs", "coverage_factor",
@@ -461,13 +464,21 @@ def welch_satterthwaite(contributions: Any, dofs: Any) -> float:
     """Effective degrees of freedom ``u_c^4 / sum(u_i^4 / nu_i)`` (GUM G.4.1, eq G.2b)."""
     u = np.asarray(contributions, dtype=float)
     nu = np.asarray(dofs, dtype=float)
-    uc2 = float(np.sum(u**2))
+    return _welch_satterthwaite_rows(u.reshape(1, -1), nu.reshape(1, -1))[0]
+
+
+def _welch_satterthwaite_rows(u: np.ndarray, nu: np.ndarray) -> list[float]:
+    """:func:`welch_satterthwaite` of each row of ``u`` (contributions) and ``nu``, in one
+    pass: the same numbers as row by row (each row summed on its own)."""
+    uc2 = np.sum(u**2, axis=1).tolist()
     with np.errstate(divide="ignore", invalid="ignore"):
         terms = np.where(np.isinf(nu) | (u == 0), 0.0, u**4 / nu)
-    denom = float(np.sum(terms))
-    return math.inf if denom == 0 else uc2**2 / denom
+    denoms = np.sum(terms, axis=1).tolist()
+    return [math.inf if denom == 0 else c2**2 / denom for c2, denom in zip(uc2, denoms,
+                                                                            strict=True)]
 
 
+@lru_cache(maxsize=4096)       # a pure function of two numbers, asked the same ones often
 def coverage_factor(dof: float, coverage: float = COVERAGE) -> float:
     """k = 2 (ITTC, GUM 6.3.3), raised to Student's t for few degrees of freedom.
 
@@ -511,19 +522,45 @@ class RepeatAnalysis(Brief):
 
 
 def setting_ids(campaign: Campaign) -> np.ndarray:
-    """An integer per run, equal for runs at the same setting (test, U, beta, r')."""
+    """An integer per run, equal for runs at the same setting (test, U, beta, r'), numbered in
+    the order the settings first appear."""
     column = campaign.column
-    parts = [pd.factorize(column("test"))[0],
-             pd.factorize(np.round(speed_levels(np.asarray(column("U"), dtype=float),
-                                                SPEED_TOLERANCE), 9))[0],
-             pd.factorize(np.round(nominal_levels(np.asarray(column("beta_deg"), dtype=float),
-                                                  BETA_DEG_TOLERANCE), 9))[0],
-             pd.factorize(np.round(nominal_levels(np.asarray(column("r_prime"), dtype=float),
-                                                  R_PRIME_TOLERANCE), 9))[0]]
+    parts = [_test_codes(column("test")),
+             _codes(np.round(speed_levels(np.asarray(column("U"), dtype=float),
+                                          SPEED_TOLERANCE), 9)),
+             _codes(np.round(tested_levels(campaign, "beta_deg", BETA_DEG_TOLERANCE), 9)),
+             _codes(np.round(tested_levels(campaign, "r_prime", R_PRIME_TOLERANCE), 9))]
     combined = np.zeros(campaign.n_runs, dtype=np.int64)
     for codes in parts:
         combined = combined * (int(codes.max()) + 1) + codes
-    return pd.factorize(combined)[0]
+    return _first_seen_codes(combined)
+
+
+def _codes(values: np.ndarray) -> np.ndarray:
+    """Codes 0 ... m-1 of the m distinct values (in any order: only equality counts);
+    ``pandas.factorize`` for text, by a sort for numbers (fewer calls for short columns)."""
+    values = np.asarray(values)
+    if values.dtype.kind not in "fiub":
+        return pd.factorize(values)[0]
+    return np.unique(values, return_inverse=True)[1].reshape(-1)
+
+
+def _test_codes(tests: np.ndarray) -> np.ndarray:
+    """Codes of the runs' test types: the type's place in ``TEST_TYPES`` (a comparison a
+    type), :func:`_codes` for any other text."""
+    codes = np.full(len(tests), -1, dtype=np.int64)
+    for k, test in enumerate(TEST_TYPES):
+        codes[tests == test] = k
+    return codes if codes.min(initial=0) >= 0 else _codes(tests)
+
+
+def _first_seen_codes(values: np.ndarray) -> np.ndarray:
+    """``pandas.factorize(values)[0]`` of integers: codes numbered in the order the values
+    first appear."""
+    _, first, inverse = np.unique(values, return_index=True, return_inverse=True)
+    rank = np.empty(first.size, dtype=np.int64)
+    rank[np.argsort(first, kind="stable")] = np.arange(first.size)
+    return rank[inverse.reshape(-1)]
 
 
 _PRIME = {"X": "X_prime", "Y": "Y_prime", "N": "N_prime"}
@@ -579,7 +616,8 @@ def repeat_runs(result: FitResult, campaign: Campaign, *, alpha: float = 0.05) -
         resid = np.asarray(residuals[f"{eq}_resid"], dtype=float)
         w = np.asarray(residuals[f"{eq}_weight"], dtype=float)
         used = w > 0
-        gi = pd.factorize(ids[used])[0]
+        # the settings of the runs fitted, coded 0 ... m-1 (every run: the ids as they are)
+        gi = ids if used.all() else _first_seen_codes(ids[used])
         e, wu = resid[used], w[used]
         ss_res = float(np.sum(wu * e**2))
         sw = np.bincount(gi, weights=wu)
@@ -781,13 +819,15 @@ class UncertaintyBudget(Brief):
         return "\n".join(lines)
 
 
-def _dof_of(result: FitResult, name: str) -> float:
+def _dofs_of(result: FitResult, names: list[str]) -> list[float]:
+    """The residual degrees of freedom of each coefficient's equation (NaN where none)."""
     from .fit import _coefficient_data, _diagnostic_data
 
     data = _coefficient_data(result)
-    eq = str(data["equation"][data["name"].index(name)])
-    dof = float(_diagnostic_data(result)[eq]["df_resid"])
-    return dof if dof > 0 else math.nan
+    equation_of = dict(zip(data["name"], data["equation"], strict=True))
+    diagnostics = _diagnostic_data(result)
+    dofs = {eq: float(diagnostics[eq]["df_resid"]) for eq in diagnostics}
+    return [dof if dof > 0 else math.nan for dof in (dofs[str(equation_of[n])] for n in names)]
 
 
 def uncertainty_budget(result: FitResult, campaign: Campaign, *, method: str = "sensitivity",
@@ -845,7 +885,7 @@ def uncertainty_budget(result: FitResult, campaign: Campaign, *, method: str = "
     u_a = np.append(np.sqrt(np.diag(cov_a)),
                     math.sqrt(max(float(grad_c @ cov_a @ grad_c), 0.0))
                     if np.isfinite(grad_c).all() else math.nan)
-    dof_a = np.array([_dof_of(result, n) for n in names] + [_dof_c(result, grad_c, cov_a)])
+    dof_a = np.array(_dofs_of(result, names) + [_dof_c(result, grad_c, cov_a)])
 
     # bias part, source by source
     contrib: dict[str, np.ndarray] = {}
@@ -886,18 +926,27 @@ def uncertainty_budget(result: FitResult, campaign: Campaign, *, method: str = "
         notes.append("robust fit: the per-run sources use the fit's final robust weights")
 
     rows, budget_rows = [], []
-    for j, name in enumerate(quantities):
+    all_parts, parts_ws = [], []
+    for j in range(len(quantities)):
         ua, ub = float(u_a[j]), float(u_b[j])
         parts = [(PRECISION, ua, dof_a[j])] + [
             (s.name, float(contrib[s.name][j]), s.dof) for s in chain.sources.values()]
-        uc = math.sqrt(ua**2 + ub**2) if math.isfinite(ua) and math.isfinite(ub) else math.nan
+        all_parts.append(parts)
         if method == "monte-carlo" and chain.sources:      # WS on the sensitivity parts, scaled
-            parts_ws = [(PRECISION, ua, dof_a[j]), ("bias", ub, _bias_dof(chain, contrib, j))]
+            parts_ws.append([(PRECISION, ua, dof_a[j]),
+                             ("bias", ub, _bias_dof(chain, contrib, j))])
         else:
-            parts_ws = parts
-        dof_eff = welch_satterthwaite([x[1] for x in parts_ws],
-                                      [x[2] if math.isfinite(x[2]) else math.inf
-                                       for x in parts_ws]) if math.isfinite(uc) else math.nan
+            parts_ws.append(parts)
+    # every quantity's Welch-Satterthwaite at once (a quantity's parts are a row)
+    dofs_ws = _welch_satterthwaite_rows(
+        np.array([[x[1] for x in parts] for parts in parts_ws], dtype=float),
+        np.array([[x[2] if math.isfinite(x[2]) else math.inf for x in parts]
+                  for parts in parts_ws], dtype=float))
+    for j, name in enumerate(quantities):
+        ua, ub = float(u_a[j]), float(u_b[j])
+        parts = all_parts[j]
+        uc = math.sqrt(ua**2 + ub**2) if math.isfinite(ua) and math.isfinite(ub) else math.nan
+        dof_eff = dofs_ws[j] if math.isfinite(uc) else math.nan
         k = math.nan if math.isnan(dof_eff) else coverage_factor(dof_eff, coverage)
         value = float(q0[j])
         U = k * uc
@@ -970,7 +1019,16 @@ def _criterion_gradient(chain: _Chain, campaign: Campaign, result: FitResult,
     """dC / d theta at the fitted values (C is bilinear in the derivatives: exact)."""
     params = dict(params) if params is not None else _params(result)
     grad = np.zeros(len(chain.names))
+    linear = _linear_term_names(result.form)
+    at_fit = math.nan
     for j, name in enumerate(chain.names):
+        if name not in linear:
+            # C does not depend on it: the difference below would be C - C, exactly 0 (NaN
+            # when C is)
+            if math.isnan(at_fit):
+                at_fit = _criterion(result, params, campaign)
+            grad[j] = 0.0 if math.isfinite(at_fit) else math.nan
+            continue
         h = float(steps[j]) if steps[j] > 0 else 1e-6
         up, down = dict(params), dict(params)
         up[name] += h

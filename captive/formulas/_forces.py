@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..conventions import v_derivative_to_beta
-from ..models import ModelForm, get_model
+from ..models import ModelForm, TermColumns, get_model
 
 __all__ = ["LINEAR_NAMES", "model_forces", "paper_linear_derivatives"]
 
@@ -44,18 +44,23 @@ def model_forces(model: str | ModelForm, coefficients: Mapping[str, float], beta
         ``Y_prime``, ``N_prime`` (and ``X_prime`` when the model has an X equation and any X
         coefficient is given), each an array of the broadcast shape.
     """
-    form = get_model(model)
-    b, r = np.broadcast_arrays(np.asarray(beta, dtype=float), np.asarray(r_prime, dtype=float))
+    return _model_forces(get_model(model), coefficients, TermColumns(beta, r_prime))
+
+
+def _model_forces(form: ModelForm, coefficients: Mapping[str, float],
+                  columns: TermColumns) -> dict[str, np.ndarray]:
+    """:func:`model_forces` at the runs of ``columns`` (the terms' columns there, shared by
+    the forms evaluated at the same runs)."""
     out: dict[str, np.ndarray] = {}
     for eq in form.equations:
         terms = form.equation_terms(eq)
         if eq == "X" and not any(t.name in coefficients for t in terms):
             continue
-        total = np.zeros(b.shape)
+        total = np.zeros(columns.beta.shape)
         for term in terms:
             value = coefficients.get(term.name)
             if value is not None:
-                total = total + float(value) * term.column(b, r)
+                total = total + columns.scaled(term, float(value))
         out[RESPONSE[eq]] = total
     return out
 
@@ -92,6 +97,13 @@ def paper_linear_derivatives(model: str | ModelForm,
 
 
 _LINEAR_TERMS: dict[int, tuple[ModelForm, Any]] = {}
+
+
+def _linear_term_names(form: ModelForm) -> frozenset[str]:
+    """The terms :func:`paper_linear_derivatives` may read: no other coefficient of the form
+    moves the linear derivatives (or C, which is made of them)."""
+    return frozenset(name for _, _, candidates in _linear_terms(form)
+                     for name, _ in candidates)
 
 
 def _linear_terms(form: ModelForm) -> tuple[tuple[str, int, tuple[tuple[str, float], ...]], ...]:
