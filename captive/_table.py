@@ -73,7 +73,7 @@ def plain_values(values: Any, kind: str) -> list[Any]:
         return [int(v) for v in out]
     if kind == "b":
         return [bool(v) for v in out]
-    if all(type(v) is str for v in out):
+    if set(map(type, out)) <= {str}:                  # (all text: a quick test, in C)
         return out
     return [to_plain(v) for v in out]
 

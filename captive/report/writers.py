@@ -8,44 +8,30 @@ properties carry a fixed date).
 from __future__ import annotations
 
 import base64
-import csv
 import html
-import io
 import json
 import math
 import re
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from .._plain import column_values
 from .._table import Table, TableMap, plain_tables
 from ..atomic import atomic_write_many
 from ..errors import CaptiveError
 from . import Report, Section, to_plain
+from ._cells import FORMULA_TRIGGERS, TableCells, csv_texts, neutralise, report_cells
+from ._cells import csv_field as _csv_field
+from ._cells import csv_value as _csv_value
+from ._cells import json_string as _json_string
 from ._display import format_number
 
 __all__ = ["FORMATS", "FORMULA_TRIGGERS", "neutralise", "render", "write_report"]
 
 FIXED_DATE = (2000, 1, 1, 0, 0, 0)
-
-# A spreadsheet evaluates a cell whose text starts with one of these (OWASP, "CSV Injection"):
-# such text is written with a leading apostrophe, so that it stays text.
-FORMULA_TRIGGERS = ("=", "+", "-", "@", "\t", "\r")
-
-
-def neutralise(text: str) -> str:
-    """Text a spreadsheet will not evaluate: a leading ``'`` before ``= + - @``, tab or CR.
-
-    References
-    ----------
-    .. [1] OWASP, "CSV Injection", https://owasp.org/www-community/attacks/CSV_Injection
-    """
-    return "'" + text if text.startswith(FORMULA_TRIGGERS) else text
-
 
 def _encode(text: str) -> bytes:
     """UTF-8, with anything it cannot hold (a lone surrogate) as a backslash escape."""
@@ -97,216 +83,91 @@ def _flatten(meta: Mapping[str, Any], prefix: str = "") -> Iterable[tuple[str, A
             yield name, value
 
 
-Plain = Mapping[str, list[list[Any]]]
-
-
-def plain_columns(report: Report) -> dict[str, list[list[Any]]]:
-    """Every table's columns as lists of plain values (shared by the JSON and CSV writers);
-    made from the plain tables (:mod:`captive._table`), without DataFrames, where it can."""
-    return {name: t.plain() for name, t in plain_tables(report.tables).items()}
-
-
-def _records(table: Any, columns: list[list[Any]] | None = None) -> list[dict[str, Any]]:
-    names = table.names if isinstance(table, Table) else [str(c) for c in table.columns]
-    if columns is None:
-        columns = (table.plain() if isinstance(table, Table)
-                   else [column_values(table[c]) for c in table.columns])
-    return [dict(zip(names, row, strict=True)) for row in zip(*columns, strict=True)]
+def _cells(report: Report) -> dict[str, TableCells]:
+    """Every table's cells as the JSON and CSV writers state them (:mod:`._cells`), made once
+    for both."""
+    return report_cells(plain_tables(report.tables))
 
 
 # --- JSON ---------------------------------------------------------------------------------------
 
-def _undefined(report: Report, plain: Plain | None = None) -> dict[str, str]:
-    """The table columns whose numbers are null in some rows, and why (strict JSON has no NaN).
-
-    ``plain``: :func:`plain_columns` of the report, if made (a float column's plain values are
-    None exactly where its numbers are not finite)."""
-    notes = {}
-    for name, table in plain_tables(report.tables).items():
-        names = table.names if plain is not None else []
-        for column in table.float_columns():
-            if (None in plain[name][names.index(column)] if plain is not None
-                    else table.not_finite(column).any()):
-                notes[f"tables.{name}.{column}"] = (
-                    "null where the row has no such number (a formula set without that "
-                    "coefficient, a statistic undefined for the fit)")
-    return notes
+_UNDEFINED_COLUMN = ("null where the row has no such number (a formula set without that "
+                     "coefficient, a statistic undefined for the fit)")
 
 
-def render_json(report: Report, plain: Plain | None = None,
-                texts: Mapping[str, list[list[str | None] | None]] | None = None) -> bytes:
+def render_json(report: Report, cells: Mapping[str, TableCells] | None = None) -> bytes:
     """Strict JSON (RFC 8259): numbers that are not finite are null, listed in "undefined".
 
     The text is :func:`json.dumps` of ``{"schema", "schema_version", "kind", "title", "meta",
     "tables": {name: [row records]}, "notes", "undefined"}`` (default separators, ASCII); the
-    tables' part is written column by column with the encoder's own number and string forms.
+    tables' part is written column by column with the encoder's own number and string forms
+    (``cells``: :func:`_cells` of the report, if made).
     """
+    if cells is None:
+        cells = _cells(report)
     head = {"schema": f"captive.{report.kind}-report",
             "schema_version": report.meta.get("schema_version"),
             "kind": report.kind, "title": report.title, "meta": to_plain(report.meta)}
     parts = [json.dumps(head, allow_nan=False)[:-1], ', "tables": {']
-    tables = []
-    for name, t in plain_tables(report.tables).items():
-        columns = plain[name] if plain else t.plain()
-        kinds = t.kinds if t.columns is not None else {}
-        tables.append(_json_string(name) + ": " + _json_records(
-            t.names, columns, kinds, texts.get(name) if texts else None))
-    parts.append(", ".join(tables))
+    parts.append(", ".join([_json_string(name) + ": " + _json_records(t)
+                            for name, t in cells.items()]))
     parts.append('}, "notes": ' + json.dumps(list(report.notes)))
-    undefined = _undefined(report, plain)
+    undefined = {f"tables.{name}.{column}": _UNDEFINED_COLUMN
+                 for name, t in cells.items() for column in t.undefined()}
     if undefined:
         parts.append(', "undefined": ' + json.dumps(undefined, allow_nan=False))
     return ("".join(parts) + "}\n").encode()
 
 
-_json_string = json.encoder.encode_basestring_ascii  # type: ignore[attr-defined]
-
-
-def _json_records(names: list[str], columns: list[list[Any]], kinds: Mapping[str, str],
-                  texts: Sequence[list[str | None] | None] | None = None) -> str:
-    """``json.dumps`` of the table's row records (``[{name: value, ...}, ...]``); ``texts``:
-    the float columns' ``repr`` (None for no number), if made."""
+def _json_records(cells: TableCells) -> str:
+    """``json.dumps`` of the table's row records (``[{name: value, ...}, ...]``)."""
+    columns = cells.json()
     if not columns or not columns[0]:
         return "[]"
-    keys = [_json_string(str(n)) + ": " for n in names]
-    cells = [[key + v for v in (_json_cells(col, kinds.get(n, "O")) if text is None
-                                else ["null" if x is None else x for x in text])]
-             for n, key, col, text in zip(names, keys, columns, texts or [None] * len(names),
-                                          strict=True)]
-    return "[" + ", ".join(["{" + ", ".join(row) + "}" for row in zip(*cells, strict=True)]) \
-        + "]"
-
-
-def _json_cells(values: list[Any], kind: str) -> list[str]:
-    """Each plain value as :func:`json.dumps` writes it."""
-    if kind == "f":                      # finite floats or None
-        return ["null" if v is None else repr(v) for v in values]
-    if kind in "iu":
-        return [repr(v) for v in values]
-    if all(type(v) is str for v in values):
-        return [_json_string(v) for v in values]
-    out = []
-    for v in values:
-        t = type(v)
-        if t is str:
-            out.append(_json_string(v))
-        elif t is float and v == v and v not in (math.inf, -math.inf):
-            out.append(float.__repr__(v))
-        elif v is None:
-            out.append("null")
-        elif t is bool:
-            out.append("true" if v else "false")
-        elif t is int:
-            out.append(int.__repr__(v))
-        else:
-            out.append(json.dumps(v, allow_nan=False))
-    return out
+    # one record a row: a %-template of the keys, filled with the row's cells
+    record = "{" + ", ".join(_json_string(n).replace("%", "%%") + ": %s"
+                             for n in cells.names) + "}"
+    return "[" + ", ".join(map(record.__mod__, zip(*columns, strict=True))) + "]"
 
 
 # --- CSV (tidy, long) ---------------------------------------------------------------------------
 
-def _csv_value(value: Any) -> str:
-    if value is None:
-        return ""
-    if type(value) is float:
-        return "" if value != value or value in (math.inf, -math.inf) else repr(value)
-    if isinstance(value, str):
-        return "'" + value if value.startswith(FORMULA_TRIGGERS) else value   # neutralise
-    value = to_plain(value)
-    if isinstance(value, list):
-        return neutralise(";".join(_csv_value(v).removeprefix("'") for v in value))
-    if value is None or isinstance(value, float):
-        return _csv_value(value)
-    return str(value) if isinstance(value, int | bool) else neutralise(str(value))
-
-
-def _csv_specials() -> str:
-    """The characters that make :mod:`csv` quote a field in this dialect (found by asking it:
-    ``,``, ``"`` and the line end, as this Python's csv module does it)."""
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    found = []
-    for ch in ',"\n\r\t\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029\'\\ ':
-        buf.seek(0)
-        buf.truncate()
-        writer.writerow(["a" + ch + "b", "x"])
-        if buf.getvalue() != f"a{ch}b,x\n":
-            found.append(ch)
-    return "".join(found)
-
-
-_CSV_SPECIALS = _csv_specials()
-_CSV_QUOTE = re.compile("[" + re.escape(_CSV_SPECIALS) + "]")
-
-
-def _csv_field(text: str) -> str:
-    """A field as :func:`csv.writer` writes it here (quoted, quotes doubled, when needed)."""
-    if _CSV_SPECIALS == ',"\n':                   # (the usual set: three quick tests)
-        if "," not in text and '"' not in text and "\n" not in text:
-            return text
-    elif _CSV_QUOTE.search(text) is None:
-        return text
-    return '"' + text.replace('"', '""') + '"'
-
-
-def _csv_cells(values: list[Any], kind: str = "O") -> list[str]:
-    """:func:`_csv_value` of a column's plain values, as CSV fields (``kind``: the column's
-    dtype kind; a float column's plain values are finite floats or None)."""
-    if kind == "f":
-        return ["" if v is None else repr(v) for v in values]
-    if kind in "iu":
-        return [str(v) for v in values]
-    if all(type(v) is str for v in values):                # text (neutralised)
-        return [_csv_field("'" + v if v.startswith(FORMULA_TRIGGERS) else v) for v in values]
-    out = []
-    for v in values:
-        t = type(v)
-        if t is float:
-            out.append(repr(v) if v == v and v not in (math.inf, -math.inf) else "")
-        elif v is None:
-            out.append("")
-        elif t is int:
-            out.append(str(v))
-        else:
-            out.append(_csv_field(_csv_value(v)))
-    return out
-
-
-def render_csv(report: Report, plain: Plain | None = None,
-               texts: Mapping[str, list[list[str | None] | None]] | None = None) -> bytes:
+def render_csv(report: Report, cells: Mapping[str, TableCells] | None = None) -> bytes:
     """Long-format tidy CSV: ``section,item,field,value``, one value a row.
 
     ``meta`` rows carry the metadata (item: the key path); each table's rows carry its cells,
     the item being the row's ``name`` (prefixed by its ``set`` where the table has one) or its
     first column. Floats are written with ``repr`` so they parse back exactly. The rows are
-    those :func:`csv.writer` writes (its quoting, ``\n`` line ends), built column by column.
+    those :func:`csv.writer` writes (its quoting, ``\n`` line ends), built column by column
+    (``cells``: :func:`_cells` of the report, if made).
     """
+    if cells is None:
+        cells = _cells(report)
     lines = ["section,item,field,value\n"]
     for key, value in _flatten(report.meta):
         lines.append(f"meta,{_csv_field(neutralise(key))},value,"
                      f"{_csv_field(_csv_value(value))}\n")
-    for name, table in plain_tables(report.tables).items():
+    for name, table in cells.items():
         fields = table.names
         if not fields:
             continue
-        safe_fields = [_csv_field(neutralise(f)) for f in fields]
-        columns = plain[name] if plain else table.plain()
         at = fields.index("name") if "name" in fields else 0
-        prefix = columns[fields.index("set")] if "set" in fields and "name" in fields else None
-        kinds = table.kinds if table.columns is not None else {}
-        head = _csv_field(name)
-        starts = []
-        for i, key in enumerate(columns[at]):
-            item = str(key) if prefix is None else f"{prefix[i]}/{key}"
-            if isinstance(key, str) or prefix is not None:
-                item = neutralise(item)
-            starts.append(f"{head},{_csv_field(item)},")
-        floats = (texts.get(name) if texts else None) or [None] * len(fields)
-        by_column = [[f"{start}{field},{v}\n" for start, v in zip(
-            starts, (_csv_cells(col, kinds.get(f, "O")) if text is None
-                     else ["" if x is None else x for x in text]), strict=True)]
-            for f, field, col, text in zip(fields, safe_fields, columns, floats, strict=True)]
-        lines.extend([line for row in zip(*by_column, strict=True) for line in row])
+        keys = table.plain(at)
+        if "set" in fields and "name" in fields:
+            items = csv_texts([f"{s}/{k}" for s, k in zip(table.plain(fields.index("set")),
+                                                           keys, strict=True)])
+        elif set(map(type, keys)) <= {str}:
+            items = csv_texts(keys)
+        else:                                           # (a number is not neutralised)
+            items = [_csv_field(neutralise(k) if isinstance(k, str) else str(k)) for k in keys]
+        # a row of the table is one %-template of its lines, filled with its item and cells
+        head = _csv_field(name).replace("%", "%%")
+        row = "".join(f"{head},%s,{field},%s\n" for field in
+                      [f.replace("%", "%%") for f in csv_texts(fields)])
+        columns: list[list[str]] = []
+        for column in table.csv():
+            columns += (items, column)
+        lines.extend(map(row.__mod__, zip(*columns, strict=True)))
     for i, note in enumerate(report.notes):
         lines.append(f"notes,{i + 1},text,{_csv_field(neutralise(note))}\n")
     return _encode("".join(lines))
@@ -735,27 +596,15 @@ FORMATS: dict[str, tuple[str, Callable[[Report], bytes]]] = {
 }
 
 
-def render(report: Report, fmt: str, *, plain: Plain | None = None,
-           texts: Mapping[str, list[list[str | None] | None]] | None = None) -> bytes:
-    """The report in one format, as bytes (``plain``: :func:`plain_columns`, if made;
-    ``texts``: :func:`_float_texts` of it, if made)."""
+def render(report: Report, fmt: str, *,
+           cells: Mapping[str, TableCells] | None = None) -> bytes:
+    """The report in one format, as bytes (``cells``: :func:`_cells` of it, if made, for the
+    JSON and CSV writers)."""
     if fmt not in FORMATS:
         raise CaptiveError(f"unknown report format {fmt!r}; use {', '.join(FORMATS)}")
     if fmt in ("json", "csv"):
-        return FORMATS[fmt][1](report, plain, texts)  # type: ignore[call-arg]
+        return FORMATS[fmt][1](report, cells)  # type: ignore[call-arg]
     return FORMATS[fmt][1](report)
-
-
-def _float_texts(report: Report, plain: Plain) -> dict[str, list[list[str | None] | None]]:
-    """Each float column's ``repr`` of its plain values (None for no number), made once for
-    the JSON and CSV writers (a float's shortest repr is what both write)."""
-    out: dict[str, list[list[str | None] | None]] = {}
-    for name, table in plain_tables(report.tables).items():
-        kinds = table.kinds if table.columns is not None else {}
-        out[name] = [[None if v is None else repr(v) for v in col]
-                     if kinds.get(f) == "f" else None
-                     for f, col in zip(table.names, plain[name], strict=True)]
-    return out
 
 
 def write_report(report: Report, directory: str | Path, stem: str,
@@ -782,8 +631,6 @@ def render_files(report: Report, directory: str | Path, stem: str,
     for fmt in formats:
         if fmt not in FORMATS:
             raise CaptiveError(f"unknown report format {fmt!r}; use {', '.join(FORMATS)}")
-    plain = plain_columns(report) if {"json", "csv"} <= set(formats) else None
-    texts = _float_texts(report, plain) if plain is not None else None
-    return {Path(directory) / f"{stem}{FORMATS[fmt][0]}": render(report, fmt, plain=plain,
-                                                                  texts=texts)
+    cells = _cells(report) if {"json", "csv"} & set(formats) else None
+    return {Path(directory) / f"{stem}{FORMATS[fmt][0]}": render(report, fmt, cells=cells)
             for fmt in formats}

@@ -1,0 +1,130 @@
+"""The JSON and CSV writers' cells (captive.report._cells) against json.dumps and csv.writer.
+
+The writers state a report's values column by column (all float reprs of a report in one go,
+each distinct value once); these tests give them the awkward values a report can hold and
+compare with the standard library writing the same plain values one at a time.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from captive._plain import column_values, to_plain
+from captive._table import Table, TableMap
+from captive.report import Report
+from captive.report._cells import float_texts
+from captive.report.writers import render_csv, render_files, render_json
+
+
+def test_float_texts_are_the_reprs_of_each_value():
+    rng = np.random.default_rng(3)
+    values = np.concatenate([
+        rng.normal(size=50) * 10.0 ** rng.integers(-20, 20, size=50),
+        rng.choice([0.5, -1.25, 20.0, 1e16, 1e-5, 123456789.0], size=40),   # repeated values
+        [0.0, -0.0, -0.0, 0.0, np.nan, np.inf, -np.inf, np.nan, 5e-324, -1.7976931348623157e308],
+    ])
+    rng.shuffle(values)
+    expected = [repr(v) if math.isfinite(v) else None for v in values.tolist()]
+    assert float_texts(values) == expected
+    assert float_texts(np.array([])) == []
+    assert float_texts(np.array([-0.0])) == ["-0.0"]      # the sign kept where 0.0 is absent
+
+
+def _tables() -> dict[str, Table]:
+    return {
+        "odd": Table({
+            "name": ["a", "=SUM(A1)", "-x", "a,b", 'q"uote'],
+            "value": [1, None, np.float64(2.5), -0.0, math.inf],          # kind f from a list
+            "array": np.array([0.0, -0.0, np.nan, 1e300, -2.5e-7]),
+            "count": [1, np.int64(-2), 3, 4, 10 ** 20],                    # kind i
+            "flag": [True, False, np.bool_(True), False, True],
+            "mixed": [None, ["=x", 1.5, None], "text", 2.0, math.nan],
+            "line": ["one\ntwo", "tab\tstart", "\tlead", "plain", "@home"],
+        }),
+        "sets": Table({"set": ["s1", "=s2", "s1"], "name": ["Yb", "Nr", "-Yr"],
+                       "value": np.array([0.25, 0.25, 0.25])}),
+        "numbered": Table({"setting": np.array([-1, 0, 1]), "U": np.array([1.0, 1.0, 1.5])}),
+        "empty": Table({"name": [], "value": np.array([], dtype=float)}),
+        "no_columns": Table({}),
+    }
+
+
+def _report(tables) -> Report:
+    return Report(kind="campaign", title="t, =1", meta={"campaign": "=c", "n": 3,
+                                                         "range": [-1.0, math.nan]},
+                  tables=tables, notes=("a note, with a comma", "-minus"))
+
+
+def _by_hand_json(report: Report, frames: dict[str, pd.DataFrame]) -> bytes:
+    tables, undefined = {}, {}
+    for name, frame in frames.items():
+        cols = [column_values(frame[c]) for c in frame.columns]
+        names = [str(c) for c in frame.columns]
+        tables[name] = [dict(zip(names, row, strict=True)) for row in zip(*cols, strict=True)]
+        for c in frame.columns:
+            if frame[c].dtype.kind == "f" and None in column_values(frame[c]):
+                undefined[f"tables.{name}.{c}"] = (
+                    "null where the row has no such number (a formula set without that "
+                    "coefficient, a statistic undefined for the fit)")
+    payload = {"schema": "captive.campaign-report", "schema_version": None,
+               "kind": "campaign", "title": report.title, "meta": to_plain(report.meta),
+               "tables": tables, "notes": list(report.notes), "undefined": undefined}
+    return (json.dumps(payload, allow_nan=False) + "\n").encode()
+
+
+def _text(value) -> str:
+    """A value as the CSV report writes it (before csv.writer quotes it)."""
+    def neutral(text):
+        return "'" + text if text.startswith(("=", "+", "-", "@", "\t", "\r")) else text
+
+    if value is None:
+        return ""
+    if isinstance(value, str):
+        return neutral(value)
+    if isinstance(value, list):
+        return neutral(";".join(_text(v).removeprefix("'") for v in value))
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def _by_hand_csv(report: Report, frames: dict[str, pd.DataFrame]) -> bytes:
+    buf = io.StringIO()
+    out = csv.writer(buf, lineterminator="\n")
+    out.writerow(["section", "item", "field", "value"])
+    out.writerows([["meta", "campaign", "value", "'=c"], ["meta", "n", "value", "3"],
+                   ["meta", "range", "value", "'-1.0;"]])
+    for name, frame in frames.items():
+        fields = [str(c) for c in frame.columns]
+        if not fields:
+            continue
+        cols = [column_values(frame[c]) for c in frame.columns]
+        at = fields.index("name") if "name" in fields else 0
+        for row in zip(*cols, strict=True):
+            if "set" in fields and "name" in fields:
+                item = _text(f"{row[fields.index('set')]}/{row[at]}")
+            else:
+                item = _text(row[at]) if isinstance(row[at], str) else str(row[at])
+            out.writerows([name, item, _text(f), _text(v)] for f, v in zip(fields, row,
+                                                                            strict=True))
+    out.writerows([["notes", "1", "text", "a note, with a comma"], ["notes", "2", "text",
+                                                                     "'-minus"]])
+    return buf.getvalue().encode()
+
+
+@pytest.mark.parametrize("as_frames", [False, True], ids=["plain tables", "DataFrames"])
+def test_awkward_tables_written_as_json_dumps_and_csv_writer_write_them(as_frames):
+    tables = _tables()
+    frames = {name: t.frame() for name, t in tables.items()}
+    report = _report(frames if as_frames else TableMap(tables))
+    assert render_json(report) == _by_hand_json(report, frames)
+    assert render_csv(report) == _by_hand_csv(report, frames)
+    both = {p.suffix: data for p, data in render_files(report, "d", "x", ("json", "csv"))
+            .items()}
+    assert both == {".json": render_json(report), ".csv": render_csv(report)}
+    json.loads(both[".json"])                       # strict JSON: no NaN or Infinity tokens
