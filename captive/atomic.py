@@ -20,15 +20,22 @@ _FLAGS = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0) \
     | getattr(os, "O_CLOEXEC", 0)
 
 
-def _create_temporary(where: Path, name: str) -> tuple[int, Path]:
+def _create_temporary(where: str, name: str) -> tuple[int, str]:
     """A new, empty temporary file ``.<name>.<random>.tmp`` in ``where``, mode 0o666 & ~umask."""
     for _ in range(100):
-        tmp = where / f".{name[:200]}.{secrets.token_hex(6)}.tmp"     # NAME_MAX is 255
+        tmp = os.path.join(where, f".{name[:200]}.{secrets.token_hex(6)}.tmp")  # NAME_MAX 255
         try:
             return os.open(tmp, _FLAGS, 0o666), tmp
         except FileExistsError:
             continue
     raise FileExistsError(f"{where}: cannot create a temporary file for {name}")  # pragma: no cover
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    """Write all of ``data`` to the file descriptor (``os.write`` may write a part)."""
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view):]
 
 
 def atomic_write_bytes(path: str | Path, data: bytes, *, fsync: bool = True,
@@ -42,25 +49,7 @@ def atomic_write_bytes(path: str | Path, data: bytes, *, fsync: bool = True,
     that even a killed writer leaves nothing partial beside the real files.
     The file's mode is ``0o666`` less the process umask, as for any new file.
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    where = path.parent if tmp_dir is None else Path(tmp_dir)
-    where.mkdir(parents=True, exist_ok=True)
-    fd, tmp = _create_temporary(where, path.name)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            if fsync:
-                fh.flush()
-                os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    return path
+    return atomic_write_many({path: data}, fsync=fsync, tmp_dir=tmp_dir)[0]
 
 
 def atomic_write_text(path: str | Path, text: str, encoding: str = "utf-8", *,
@@ -84,22 +73,23 @@ def atomic_write_many(files: Mapping[Any, bytes], *, fsync: bool = False,
     the first rename (one wait for the disk, not one a file).
     """
     paths = [Path(p) for p in files]
-    made: set[Path] = set()
-    for folder in [p.parent for p in paths] + ([Path(tmp_dir)] if tmp_dir is not None else []):
-        if folder not in made:
+    folders = {p.parent for p in paths} | ({Path(tmp_dir)} if tmp_dir is not None else set())
+    for folder in folders:
+        if not os.path.isdir(folder):            # (one stat for a folder that exists)
             folder.mkdir(parents=True, exist_ok=True)
-            made.add(folder)
-    staged: list[tuple[Path, Path]] = []
+    where = None if tmp_dir is None else os.fspath(tmp_dir)
+    staged: list[tuple[str, Path]] = []
     try:
         for path, data in zip(paths, files.values(), strict=True):
-            fd, tmp = _create_temporary(path.parent if tmp_dir is None else Path(tmp_dir),
+            fd, tmp = _create_temporary(os.path.dirname(path) if where is None else where,
                                         path.name)
             staged.append((tmp, path))
-            with os.fdopen(fd, "wb") as fh:
-                fh.write(data)
+            try:
+                _write_all(fd, data)
                 if fsync:
-                    fh.flush()
-                    os.fsync(fh.fileno())
+                    os.fsync(fd)
+            finally:
+                os.close(fd)
         for tmp, path in staged:
             os.replace(tmp, path)
     except BaseException:
