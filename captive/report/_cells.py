@@ -323,3 +323,69 @@ def csv_value(value: Any) -> str:
     if value is None or isinstance(value, float):
         return csv_value(value)
     return str(value) if isinstance(value, int | bool) else neutralise(str(value))
+
+
+# --- a wide CSV of a DataFrame ------------------------------------------------------------------
+
+_NONE = type(None)
+
+
+def wide_csv(frame: Any) -> str | None:
+    """The text ``DataFrame.to_csv(index=False, lineterminator="\\n")`` writes for the table
+    :func:`captive.report.writers.render_table_csv` gives it (column names and text
+    neutralised, a float that is not finite an empty cell), made column by column; None for a
+    table of other columns than numpy floats (float64), integers and bools, and text, bools
+    and numbers held as objects, or of fewer than two columns, which pandas writes.
+
+    pandas writes a float64 column with numpy's ``astype(str)`` (the shortest repr, as
+    Python's), an integer or bool column with ``str``, a column of objects as
+    :func:`csv.writer` writes its values (``str``; ``repr`` of a float; a missing value empty).
+    """
+    names = [str(c) for c in frame.columns]
+    if len(names) < 2 or len(set(names)) < len(names):
+        return None                  # (csv.writer quotes a row of one empty field: pandas)
+    columns: list[Any] = []
+    floats = _Numbers("f")
+    for j in range(len(names)):
+        series = frame.iloc[:, j]
+        dtype = series.dtype
+        if dtype == np.float64:
+            floats.add(columns, j, series.to_numpy())
+            columns.append(None)
+        elif isinstance(dtype, np.dtype) and dtype.kind in "iu":
+            columns.append(int_texts(series.to_numpy().tolist()))
+        elif isinstance(dtype, np.dtype) and dtype.kind == "b":
+            columns.append(["True" if v else "False" for v in series.to_numpy().tolist()])
+        elif (isinstance(dtype, np.dtype) and dtype.kind == "O") or dtype == "str":
+            texts = _object_csv(series.to_numpy(dtype=object).tolist())
+            if texts is None:
+                return None
+            columns.append(texts)
+        else:
+            return None
+    floats.place()                       # each float column's ("n", texts) in its place
+    for j, column in enumerate(columns):
+        if type(column) is tuple:
+            columns[j] = _csv_cells(*column)
+    header = ",".join(csv_texts(names))
+    body = "\n".join(map(",".join, zip(*columns, strict=True)))
+    return header + "\n" + (body + "\n" if len(frame) else "")
+
+
+def _object_csv(values: list[Any]) -> list[str] | None:
+    """A column of objects as pandas writes it (after the text is neutralised); None where
+    pandas would first make it a column of other values (ints with None or floats: floats)."""
+    types = set(map(type, values))
+    if types <= {str}:
+        return csv_texts(values)
+    if not types <= {str, _NONE, bool, float, int} or (int in types and not types <= {int, str}):
+        return None
+    out = []
+    for v in values:
+        if type(v) is str:
+            out.append(csv_field(neutralise(v)))
+        elif v is None or (type(v) is float and v != v):
+            out.append("")
+        else:
+            out.append(repr(v) if type(v) is float else str(v))
+    return out

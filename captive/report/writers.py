@@ -23,7 +23,14 @@ from .._table import Table, TableMap, plain_tables
 from ..atomic import atomic_write_many
 from ..errors import CaptiveError
 from . import Report, Section, to_plain
-from ._cells import FORMULA_TRIGGERS, TableCells, csv_texts, neutralise, report_cells
+from ._cells import (
+    FORMULA_TRIGGERS,
+    TableCells,
+    csv_texts,
+    neutralise,
+    report_cells,
+    wide_csv,
+)
 from ._cells import csv_field as _csv_field
 from ._cells import csv_value as _csv_value
 from ._cells import json_string as _json_string
@@ -177,8 +184,13 @@ def render_table_csv(table: pd.DataFrame) -> bytes:
     """A plain wide CSV of one table (the batch's tidy coefficient table).
 
     Text cells and column names a spreadsheet would evaluate are neutralised
-    (:func:`neutralise`); numbers that are not finite are empty cells.
+    (:func:`neutralise`); numbers that are not finite are empty cells. Written column by
+    column (:func:`captive.report._cells.wide_csv`) where the table is of numbers, bools and
+    text, else by pandas.
     """
+    text = wide_csv(table)
+    if text is not None:
+        return _encode(text)
     out = table.copy()
     out.columns = [neutralise(str(c)) for c in table.columns]
     for j, column in enumerate(out.columns):

@@ -128,3 +128,42 @@ def test_awkward_tables_written_as_json_dumps_and_csv_writer_write_them(as_frame
             .items()}
     assert both == {".json": render_json(report), ".csv": render_csv(report)}
     json.loads(both[".json"])                       # strict JSON: no NaN or Infinity tokens
+
+
+def _pandas_wide_csv(table: pd.DataFrame) -> bytes:
+    """render_table_csv as pandas writes it: the text neutralised, then DataFrame.to_csv."""
+    def neutral(text):
+        return "'" + text if text.startswith(("=", "+", "-", "@", "\t", "\r")) else text
+
+    out = table.copy()
+    out.columns = [neutral(str(c)) for c in table.columns]
+    for j, column in enumerate(out.columns):
+        values = out.iloc[:, j]
+        if pd.api.types.is_float_dtype(values):
+            out.iloc[:, j] = values.where(np.isfinite(values.to_numpy(dtype=float)))
+        elif not pd.api.types.is_numeric_dtype(values) or pd.api.types.is_bool_dtype(values):
+            out[column] = [neutral(v) if isinstance(v, str) else v for v in values]
+    return out.to_csv(index=False, lineterminator="\n").encode()
+
+
+@pytest.mark.parametrize(("columns", "by_column"), [
+    ({"x": [0.1 + 0.2, -0.0, 0.0, np.nan, np.inf, -np.inf, 1e16, 1e-5, 5e-324, 123456789.0],
+     "n": np.arange(-5, 5), "ok": [True, False] * 5,
+     "text": ["a", "=1", "b,c", 'say "x"', "two\nlines", None, "-", "@", "\tt", ""]}, True),
+    ({"objects": pd.Series([True, None, False, True, None], dtype=object),
+     "mixed": pd.Series(["a", 1.5, np.nan, True, "b"], dtype=object),
+     "codes": pd.Series(["a", 7, "-b", -8, "c"], dtype=object),
+     "floats": pd.Series([1.5, np.inf, np.nan, 2.0, -0.0], dtype=object),
+     "=name": ["Yb", "Nr", "+x", "Yr", "Nb"]}, True),
+    ({"ints_and_none": pd.Series([1, None, 3], dtype=object), "v": [1.0, 2.0, 3.0]}, False),
+    ({"f32": np.array([0.1, 0.2], dtype=np.float32), "v": [1.0, 2.0]}, False),
+    ({"only": [1.0, np.nan]}, False),
+    ({"a": pd.Series([], dtype=float), "b": pd.Series([], dtype=object)}, True),
+], ids=["numbers and text", "objects", "ints with none", "float32", "one column", "no rows"])
+def test_the_wide_csv_is_what_pandas_writes(columns, by_column):
+    from captive.report._cells import wide_csv
+    from captive.report.writers import render_table_csv
+
+    table = pd.DataFrame(columns)
+    assert render_table_csv(table) == _pandas_wide_csv(table)
+    assert (wide_csv(table) is not None) is by_column      # written column by column, or by pandas
