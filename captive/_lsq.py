@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._lazy import defer_fields
+
 __all__ = ["EquationProblem", "batched_estimates", "loo_residuals"]
 
 # Largest condition number of a normal matrix (columns scaled to unit diagonal) that is solved:
@@ -58,11 +60,15 @@ class EquationProblem:
 
     @property
     def n(self) -> int:
-        return int(self.X.shape[0])
+        return int(self.y.shape[0])       # (the design may be made when read: not for this)
 
     @property
     def p(self) -> int:
-        return int(self.X.shape[1])
+        return len(self.names)
+
+
+# a huge campaign's design is made again from its runs when first read (captive.fit)
+defer_fields(EquationProblem, ("X",))
 
 
 def _outer_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -47,6 +47,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ._lean import chunks, is_large
 from ._memo import tested_levels
 from ._plain import records
 from ._repr import Brief
@@ -333,25 +334,29 @@ def _force_curve_rms(campaign: Campaign, reference: FitResult,
     keep = r == 0 if drift_only else None
     if keep is not None:
         b, r = b[keep], r[keep]
-    # every set evaluated at the runs and on the curves together (each term's column made
-    # once for all sets, each value as at the runs or the curves alone)
     n_runs = b.size
-    both = TermColumns(np.concatenate([b, curve_b]), np.concatenate([r, curve_r]))
-    fitted = {col: values[n_runs:] for col, values in
-              _predicted(reference, both.beta, both.r_prime, both).items()}
     measured = {}
     for eq in ("Y", "N"):
         values = campaign.column(f"{eq}_prime")
         measured[eq] = values[keep] if keep is not None else values
-    sets = []
-    for set_name, est in estimates.items():
-        model = REGISTRY[set_name].model
-        form = get_model(model)
-        sets.append((set_name, est, model, form, _model_forces(form, est.values, both)))
-    # the RMS of every set at once, a row a set (each row's mean as the set's alone)
     rms: dict[str, list[float]] = {}
     rms_runs: dict[str, list[float]] = {}
-    for eq in ("Y", "N"):
+    sets = []
+    if is_large(n_runs):     # a huge campaign: the runs a chunk at a time
+        sets, rms, rms_runs = _force_curve_rms_lean(reference, estimates, b, r, curve_b,
+                                                    curve_r, measured)
+    else:
+        # every set evaluated at the runs and on the curves together (each term's column
+        # made once for all sets, each value as at the runs or the curves alone)
+        both = TermColumns(np.concatenate([b, curve_b]), np.concatenate([r, curve_r]))
+        fitted = {col: values[n_runs:] for col, values in
+                  _predicted(reference, both.beta, both.r_prime, both).items()}
+        for set_name, est in estimates.items():
+            model = REGISTRY[set_name].model
+            form = get_model(model)
+            sets.append((set_name, est, model, form, _model_forces(form, est.values, both)))
+    # the RMS of every set at once, a row a set (each row's mean as the set's alone)
+    for eq in ("Y", "N") if not is_large(n_runs) else ():
         col = f"{eq}_prime"
         if col not in fitted or curve_b.size == 0 or not sets:
             continue
@@ -374,6 +379,39 @@ def _force_curve_rms(campaign: Campaign, reference: FitResult,
                 "n_curve_points": int(curve_b.size), "n_runs": len(measured[eq]),
                 "terms_given": f"{sum(t.name in est.values for t in terms)}/{len(terms)}"})
     return Table.from_rows(rows, _RMS_COLUMNS)
+
+
+def _force_curve_rms_lean(reference: FitResult, estimates: Mapping[str, Estimate],
+                          b: np.ndarray, r: np.ndarray, curve_b: np.ndarray,
+                          curve_r: np.ndarray, measured: Mapping[str, np.ndarray]
+                          ) -> tuple[list[Any], dict[str, list[float]], dict[str, list[float]]]:
+    """The RMS of :func:`_force_curve_rms` for a huge campaign, a set at a time: each set's
+    squared differences at the runs made a chunk of runs at a time (elementwise: the values
+    of the whole-array evaluation) into one array, then ONE mean over it, as over the row of
+    the whole-array evaluation (the tests check the bits); ``sets`` without their forces."""
+    from .fit import _predicted
+
+    fitted = _predicted(reference, curve_b, curve_r)
+    sets: list[Any] = []
+    rms: dict[str, list[float]] = {}
+    rms_runs: dict[str, list[float]] = {}
+    eqs = [eq for eq in ("Y", "N") if f"{eq}_prime" in fitted and curve_b.size]
+    squared = {eq: np.empty(b.size) for eq in eqs}
+    for set_name, est in estimates.items():
+        model = REGISTRY[set_name].model
+        form = get_model(model)
+        sets.append((set_name, est, model, form, None))
+        on_curves = _model_forces(form, est.values, TermColumns(curve_b, curve_r))
+        for part in chunks(b.size):
+            at_runs = _model_forces(form, est.values, TermColumns(b[part], r[part]))
+            for eq in eqs:
+                np.square(at_runs[f"{eq}_prime"] - measured[eq][part], out=squared[eq][part])
+        for eq in eqs:
+            col = f"{eq}_prime"
+            rms.setdefault(eq, []).append(
+                float(np.sqrt(np.mean((on_curves[col] - fitted[col]) ** 2))))
+            rms_runs.setdefault(eq, []).append(float(np.sqrt(np.mean(squared[eq]))))
+    return sets, rms, rms_runs
 
 
 # --- one campaign, all of it --------------------------------------------------------------------

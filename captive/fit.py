@@ -46,7 +46,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property, lru_cache
 from typing import Any
 
@@ -55,6 +55,7 @@ import pandas as pd
 
 from ._distributions import norm_ppf, t_ppf
 from ._lazy import Deferred, data_of, defer_fields, deferred
+from ._lean import is_large, qr_projection
 from ._lsq import EquationProblem, loo_residuals
 from ._plain import UNDEFINED_KEY, plain_with_notes, to_plain
 from ._repr import Brief
@@ -588,6 +589,14 @@ def design_matrix(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray) 
     r_prime = np.asarray(r_prime, dtype=float)
     if not terms:
         return np.empty((np.broadcast(beta, r_prime).size, 0))
+    n = np.broadcast(beta, r_prime).size
+    if is_large(n) and beta.ndim <= 1 and r_prime.ndim <= 1:
+        # a huge campaign: filled a column at a time (column_stack's C-ordered values, without
+        # every column alive beside them)
+        X = np.empty((n, len(terms)))
+        for j, t in enumerate(terms):
+            X[:, j] = t.column(beta, r_prime)
+        return X
     return np.column_stack([t.column(beta, r_prime) for t in terms])
 
 
@@ -807,7 +816,9 @@ def _unidentifiable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray
             problems[term.name] = why
     keep = [j for j, t in enumerate(terms) if t.name not in problems]
     if keep:
-        scaled = X[:, keep] / norms[keep]
+        # (every column: the same values without the selection's copy; the singular values
+        # depend on the values alone, LAPACK's copy of them being Fortran-ordered either way)
+        scaled = X / norms if len(keep) == X.shape[1] else X[:, keep] / norms[keep]
         if scaled.shape[0] >= scaled.shape[1]:
             # the singular values alone first: V (and the U that comes with it, the size of
             # the design) only when some are small enough to make a null space
@@ -939,11 +950,20 @@ def variance_inflation(X: np.ndarray) -> np.ndarray:
     stds = X.std(axis=0)
     safe = stds > 1e-10
     Z = X.copy()
-    centred = X[:, safe]                 # (the same arithmetic in place: one copy, not four)
-    centred -= centred.mean(axis=0)
-    centred /= stds[safe]
-    Z[:, safe] = centred
-    del centred
+    if is_large(X.shape[0]) and X.flags.c_contiguous:
+        # the arithmetic below in place on the one copy: X[:, safe] is Fortran-ordered, so its
+        # means are each column's alone, summed as a contiguous column (the tests check the
+        # bits)
+        for j in np.flatnonzero(safe).tolist():
+            column = Z[:, j]
+            column -= np.ascontiguousarray(X[:, j]).mean()
+            column /= stds[j]
+    else:
+        centred = X[:, safe]             # (the same arithmetic in place: one copy, not four)
+        centred -= centred.mean(axis=0)
+        centred /= stds[safe]
+        Z[:, safe] = centred
+        del centred
     G = Z.T @ Z
     diag = np.diag(G)
     out = np.empty(p)
@@ -993,9 +1013,13 @@ class _Stage:
 def _least_squares(y: np.ndarray, X: np.ndarray, w: np.ndarray) -> _Stage:
     """Weighted least squares as statsmodels' WLS (OLS for unit weights), by QR."""
     sw = np.sqrt(w)
-    A = X * sw[:, None]
-    q, r = np.linalg.qr(A)
-    params = np.linalg.solve(r, q.T @ (y * sw))
+    if is_large(X.shape[0]):     # the same bits in two copies of the design, not six
+        projected, r = qr_projection(X, sw, y * sw)
+        params = np.linalg.solve(r, projected)
+    else:
+        A = X * sw[:, None]
+        q, r = np.linalg.qr(A)
+        params = np.linalg.solve(r, q.T @ (y * sw))
     resid = y - X @ params
     n, p = X.shape
     df = n - p
@@ -1142,7 +1166,7 @@ def _solve_equations(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
 @dataclass
 class _EquationFit:
     """One equation as solved, with what its diagnostics and residuals are made from."""
-    X: np.ndarray
+    X: np.ndarray | None     # None: made again by ``design`` when read (a huge campaign)
     y: np.ndarray
     y_obs: np.ndarray
     w: np.ndarray
@@ -1151,6 +1175,7 @@ class _EquationFit:
     problem: EquationProblem
     stages: tuple[tuple[np.ndarray, np.ndarray], ...]
     used: np.ndarray
+    design: Deferred | None = None
 
 
 @dataclass
@@ -1200,21 +1225,30 @@ def _solve_estimates(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
     down: dict[str, dict[str, float]] = {}
     parts: dict[str, _EquationFit] = {}
     designs = {}
-    for eq in arrays:
+    lean = is_large(beta.size)       # a huge campaign: each design made when it is solved
+
+    def design_of(eq: str) -> tuple[list[Term], list[Term], np.ndarray, np.ndarray | None]:
         est = [form.term(n) for n in chosen if form.term(n).equation == eq]
         fix = [t for t in form.equation_terms(eq) if t.name in fixed]
-        designs[eq] = (est, fix, _design(est, beta, r_prime, columns),
-                       _design(fix, beta, r_prime, columns) if fix else None)
-    if columns is not None:
-        columns.clear()          # made for this fit: the designs hold what is needed of them
+        made = (est, fix, _design(est, beta, r_prime, columns),
+                _design(fix, beta, r_prime, columns) if fix else None)
+        if lean and columns is not None:
+            for t in est + fix:
+                columns.pop(t.name, None)
+        return made
+
+    if not lean:
+        designs = {eq: design_of(eq) for eq in arrays}
+        if columns is not None:
+            columns.clear()      # made for this fit: the designs hold what is needed of them
     for eq, arr in arrays.items():
-        est, fix, X, X_fix = designs.pop(eq)
+        est, fix, X, X_fix = designs.pop(eq) if eq in designs else design_of(eq)
         y_obs = arr.y_obs
-        offset = (X_fix @ np.array([fixed[t.name] for t in fix])
-                  if fix else np.zeros(beta.size))
-        y = y_obs - offset
+        # (without fixed terms the response as observed: y - 0.0 is y, to the bit)
+        y = y_obs - X_fix @ np.array([fixed[t.name] for t in fix]) if fix else y_obs
         w_abs = arr.weights
-        w = w_abs / w_abs.mean()
+        scale = w_abs.mean()
+        w = w_abs if scale == 1.0 else w_abs / scale      # (a division by 1 is exact)
         stages: tuple[tuple[np.ndarray, np.ndarray], ...]
         if staged:
             stages = (
@@ -1232,12 +1266,18 @@ def _solve_estimates(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
         for cols, rows in stages:
             if len(cols) or not p:
                 used |= rows
-        problem = EquationProblem(equation=eq, names=tuple(t.name for t in est), X=X, y=y,
+        # a huge campaign's design is made again when read (from the runs' beta and r'), not
+        # kept beside the other equations' and the campaign
+        remade = (Deferred(lambda est=est: _design(est, beta, r_prime)) if lean else None)
+        problem = EquationProblem(equation=eq, names=tuple(t.name for t in est),
+                                  X=X if remade is None else remade, y=y,
                                   weights=solved.weights, stages=tuple(stages),
-                                  base_weights=w, weight_scale=float(w_abs.mean()))
+                                  base_weights=w, weight_scale=float(scale))
         problems_out[eq] = problem
-        parts[eq] = _EquationFit(X=X, y=y, y_obs=y_obs, w=w, w_abs=w_abs, solved=solved,
-                                 problem=problem, stages=stages, used=used)
+        parts[eq] = _EquationFit(X=X if remade is None else None, y=y, y_obs=y_obs, w=w,
+                                 w_abs=w_abs, solved=solved, problem=problem, stages=stages,
+                                 used=used, design=remade)
+        del X
 
         # each parameter's quantile (its stage's degrees of freedom)
         qs = ([float(norm_ppf(1 - alpha / 2))] * p if method == "rlm"
@@ -1266,6 +1306,8 @@ def _solve_estimates(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
             ids = (run_ids() if callable(run_ids) else run_ids)[low][order]
             down[eq] = {str(k): float(v) for k, v in zip(ids, solved.weights[low][order],
                                                          strict=True)}
+    if columns is not None:
+        columns.clear()
     return _Solution(coef_rows=coef_rows, covs=covs, problems=problems_out, down=down,
                      equations=parts, method=method, staged=staged)
 
@@ -1281,13 +1323,19 @@ def _equation_summary(part: _EquationFit, method: str, staged: bool
                       ) -> tuple[np.ndarray, dict[str, Any], np.ndarray, np.ndarray]:
     """One equation's VIF per estimated term, diagnostics, residuals and leave-one-out
     residuals."""
-    X, y, y_obs, w, w_abs, solved = part.X, part.y, part.y_obs, part.w, part.w_abs, part.solved
+    y, y_obs, w, w_abs, solved = part.y, part.y_obs, part.w, part.w_abs, part.solved
+    X = part.X
+    problem = part.problem
+    if X is None:                            # a huge campaign's design, made again for this
+        assert part.design is not None
+        X = part.design.build()
+        problem = replace(problem, X=X)      # (the result's problem keeps none)
     used, stages = part.used, part.stages
     n, p = X.shape
     n_used = int(used.sum())
     every = n_used == n                      # every run in the fit: no selection to make
     resid = y - X @ solved.params
-    loo = loo_residuals(part.problem) if p else resid.copy()
+    loo = loo_residuals(problem) if p else resid.copy()
     vif = np.full(p, np.nan)
     if not staged and p:
         vif[:] = variance_inflation(X)
@@ -1606,8 +1654,11 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
         raise FitError(f"{campaign.name}: a staged fit needs both OTT runs (for the "
                        "pure-drift terms) and RAT runs (for the r' terms); this campaign has "
                        f"{int(is_ott.sum())} OTT and {int((~is_ott).sum())} RAT runs")
-    at_runs = TermColumns(beta, r_prime)
-    columns = {t.name: at_runs(t) for t in form.terms}
+    columns: dict[str, np.ndarray] | None = None
+    if not is_large(beta.size):  # (a huge campaign: each design made when needed, not kept)
+        at_runs = TermColumns(beta, r_prime)
+        columns = {t.name: at_runs(t) for t in form.terms}
+        del at_runs              # (its shared factors and products: each column is its own)
     chosen, left_out, runs_to_add = _choose_terms(form, campaign.name, beta, r_prime,
                                                   candidates, staged, undetermined == "drop",
                                                   columns)
@@ -1620,11 +1671,14 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
                  if any(form.term(n).equation == eq for n in chosen + list(fixed))]
     notes: list[str] = []
     arrays: dict[str, _EquationArrays] = {}
+    ones = None if method == "wls" else np.ones(beta.size)   # (read only: shared)
+    if ones is not None:
+        ones.flags.writeable = False
     for eq in equations:
-        if method == "wls":
+        if ones is None:
             w_abs = standard_error_weights(campaign, eq)
         else:
-            w_abs = np.ones(beta.size)
+            w_abs = ones
         arrays[eq] = _EquationArrays(y_obs=np.asarray(campaign.column(RESPONSE[eq]),
                                                       dtype=float), weights=w_abs)
     solution = _solve_estimates(form, chosen, fixed, arrays, beta, r_prime, method=method,
