@@ -77,6 +77,7 @@ def qr_projection(X: np.ndarray, sw: np.ndarray, b: np.ndarray
     n, p = X.shape
     work = np.empty((n, p), order="F")
     np.multiply(X, sw[:, None], out=work)        # X * sw[:, None], in LAPACK's layout
+    del X                                        # (a design made for this call goes here)
     geqrf, orgqr = lapack.get_lapack_funcs(("geqrf", "orgqr"), (work,))
     # the optimal workspace, asked first as numpy does (the block size follows from it)
     lwork = max(1, p, int(geqrf(work, lwork=-1)[2][0].real))

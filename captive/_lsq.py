@@ -163,10 +163,15 @@ def _loo_joint(problem: EquationProblem) -> np.ndarray:
     active = w > 0
     # (the selections below also fix the arrays' memory layout, which BLAS sums depend on in
     # the last bit: keep them as they are for the numbers to stay the same)
-    X = problem.X[:, cols]
+    design = problem.X
+    X = design[:, cols]
     sw = np.sqrt(w[active])
-    A = X[active]
-    A *= sw[:, None]                        # (in place: the same numbers, one copy fewer)
+    if (design.flags.c_contiguous and np.array_equal(cols, np.arange(design.shape[1]))
+            and bool(active.all()) and bool(np.all(sw == 1.0))):
+        A = design            # (X[active] * 1: the design's own values, C-ordered as it is)
+    else:
+        A = X[active]
+        A *= sw[:, None]                    # (in place: the same numbers, one copy fewer)
     G = A.T @ A
     out = np.full(problem.n, np.nan)
     if not _solvable_one(G):

@@ -763,8 +763,11 @@ def _determinable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray,
     if not terms:
         return [], {}, {}
     X = _design(terms, beta, r_prime, columns)
-    if not _unidentifiable(terms, beta, r_prime, X):
+    lean = is_large(X.shape[0])          # (a huge campaign's design, scaled in place there)
+    if not _unidentifiable(terms, beta, r_prime, X, scale_in_place=lean):
         return [t.name for t in terms], {}, {}
+    if lean:
+        X = _design(terms, beta, r_prime, columns)
     norms = np.linalg.norm(X, axis=0)
     reasons: dict[str, str] = {}
     advice: dict[str, str] = {}
@@ -798,7 +801,10 @@ def _determinable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray,
 
 
 def _unidentifiable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray,
-                    X: np.ndarray | None = None) -> dict[str, str]:
+                    X: np.ndarray | None = None, *, scale_in_place: bool = False
+                    ) -> dict[str, str]:
+    """The terms ``X`` (their design) cannot determine, and why; ``scale_in_place``: ``X``
+    may be overwritten (a huge campaign's design made for this check)."""
     if X is None:
         X = design_matrix(terms, beta, r_prime)
     problems: dict[str, str] = {}
@@ -818,7 +824,12 @@ def _unidentifiable(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray
     if keep:
         # (every column: the same values without the selection's copy; the singular values
         # depend on the values alone, LAPACK's copy of them being Fortran-ordered either way)
-        scaled = X / norms if len(keep) == X.shape[1] else X[:, keep] / norms[keep]
+        if len(keep) < X.shape[1]:
+            scaled = X[:, keep] / norms[keep]
+        elif scale_in_place:
+            scaled = np.divide(X, norms, out=X)
+        else:
+            scaled = X / norms
         if scaled.shape[0] >= scaled.shape[1]:
             # the singular values alone first: V (and the U that comes with it, the size of
             # the design) only when some are small enough to make a null space
@@ -1010,10 +1021,17 @@ class _Stage:
     sigma: float
 
 
-def _least_squares(y: np.ndarray, X: np.ndarray, w: np.ndarray) -> _Stage:
-    """Weighted least squares as statsmodels' WLS (OLS for unit weights), by QR."""
+def _least_squares(y: np.ndarray, X: np.ndarray | Deferred, w: np.ndarray) -> _Stage:
+    """Weighted least squares as statsmodels' WLS (OLS for unit weights), by QR; ``X`` may be
+    a huge campaign's design as made when needed."""
     sw = np.sqrt(w)
-    if is_large(X.shape[0]):     # the same bits in two copies of the design, not six
+    if isinstance(X, Deferred):
+        # a huge campaign's design, made for the QR (two copies of it, where numpy's qr holds
+        # six: the same bits) and let go, then made again for the residuals
+        projected, r = qr_projection(X.build(), sw, y * sw)
+        params = np.linalg.solve(r, projected)
+        X = X.build()
+    elif is_large(X.shape[0]):
         projected, r = qr_projection(X, sw, y * sw)
         params = np.linalg.solve(r, projected)
     else:
@@ -1049,18 +1067,7 @@ def _fit_stages(method: str, X: np.ndarray, y: np.ndarray, w: np.ndarray,
     n, p = X.shape
     if len(stages) == 1 and len(stages[0][0]) == p and bool(np.all(stages[0][1])):
         # a joint fit of every term to every run: no selection to make
-        if n <= p:
-            raise FitError(f"{campaign}: equation {equation} has {p} terms to fit to {n} "
-                           "runs; need more runs than terms to estimate the uncertainty")
-        try:
-            res = _solve(method, y, X, w, norm)
-        except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
-            raise FitError(f"{campaign}: equation {equation}: the {method.upper()} fit failed "
-                           f"({type(exc).__name__}: {exc})") from None
-        # (the weights may be ``w`` itself: read, never written, they are shared)
-        return _Solved(params=np.array(res.params, dtype=float), cov=np.array(res.cov),
-                       df=np.full(p, res.df_resid), weights=np.asarray(res.weights, dtype=float),
-                       sigma=res.sigma)
+        return _fit_joint(method, X, y, w, norm, equation, campaign, n, p)
     params = np.zeros(p)
     cov = np.zeros((p, p))
     df = np.zeros(p)
@@ -1114,6 +1121,25 @@ def _fit_stages(method: str, X: np.ndarray, y: np.ndarray, w: np.ndarray,
         else:
             sigma = float(np.sqrt(np.sum(final_w[used] * resid[used] ** 2) / dof))
     return _Solved(params=params, cov=cov, df=df, weights=final_w, sigma=sigma)
+
+
+def _fit_joint(method: str, X: np.ndarray | Deferred, y: np.ndarray, w: np.ndarray, norm: Any,
+               equation: str, campaign: str, n: int, p: int) -> _Solved:
+    """A joint fit of every term to every run (``X``: for OLS and WLS, may be the design as
+    made when needed)."""
+    if n <= p:
+        raise FitError(f"{campaign}: equation {equation} has {p} terms to fit to {n} "
+                       "runs; need more runs than terms to estimate the uncertainty")
+    try:
+        res = (_least_squares(y, X, w) if isinstance(X, Deferred)
+               else _solve(method, y, X, w, norm))
+    except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
+        raise FitError(f"{campaign}: equation {equation}: the {method.upper()} fit failed "
+                       f"({type(exc).__name__}: {exc})") from None
+    # (the weights may be ``w`` itself: read, never written, they are shared)
+    return _Solved(params=np.array(res.params, dtype=float), cov=np.array(res.cov),
+                   df=np.full(p, res.df_resid), weights=np.asarray(res.weights, dtype=float),
+                   sigma=res.sigma)
 
 
 @dataclass
@@ -1227,10 +1253,12 @@ def _solve_estimates(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
     designs = {}
     lean = is_large(beta.size)       # a huge campaign: each design made when it is solved
 
-    def design_of(eq: str) -> tuple[list[Term], list[Term], np.ndarray, np.ndarray | None]:
+    def design_of(eq: str) -> tuple[list[Term], list[Term], np.ndarray | None,
+                                    np.ndarray | None]:
         est = [form.term(n) for n in chosen if form.term(n).equation == eq]
         fix = [t for t in form.equation_terms(eq) if t.name in fixed]
-        made = (est, fix, _design(est, beta, r_prime, columns),
+        joint = lean and not staged and method != "rlm" and columns is None
+        made = (est, fix, None if joint else _design(est, beta, r_prime, columns),
                 _design(fix, beta, r_prime, columns) if fix else None)
         if lean and columns is not None:
             for t in est + fix:
@@ -1256,8 +1284,13 @@ def _solve_estimates(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
                 (np.array([j for j, t in enumerate(est) if t.r_order > 0], dtype=int), ~is_ott))
         else:
             stages = ((np.arange(len(est)), rows_all),)
-        n, p = X.shape
-        if p:
+        # a huge campaign's design is made again when read (from the runs' beta and r'), not
+        # kept beside the other equations' and the campaign
+        remade = (Deferred(lambda est=est: _design(est, beta, r_prime)) if lean else None)
+        n, p = beta.size, len(est)
+        if p and X is None:          # (a huge campaign's joint OLS or WLS fit)
+            solved = _fit_joint(method, remade, y, w, norm, eq, campaign, n, p)
+        elif p:
             solved = _fit_stages(method, X, y, w, stages, norm, eq, campaign)
         else:
             solved = _Solved(np.zeros(0), np.zeros((0, 0)), np.zeros(0), w.copy(),
@@ -1266,9 +1299,6 @@ def _solve_estimates(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
         for cols, rows in stages:
             if len(cols) or not p:
                 used |= rows
-        # a huge campaign's design is made again when read (from the runs' beta and r'), not
-        # kept beside the other equations' and the campaign
-        remade = (Deferred(lambda est=est: _design(est, beta, r_prime)) if lean else None)
         problem = EquationProblem(equation=eq, names=tuple(t.name for t in est),
                                   X=X if remade is None else remade, y=y,
                                   weights=solved.weights, stages=tuple(stages),
@@ -1365,14 +1395,21 @@ def _equation_summary(part: _EquationFit, method: str, staged: bool
     loo_used = loo if every else loo[used]
     design = X if every and method != "wls" else (
         X[used] * (np.sqrt(wn)[:, None] if method == "wls" else 1.0))
+    condition_number = _condition_number(design)
+    if p:
+        norms = np.linalg.norm(design, axis=0)
+        # (a design of this call's own, a huge campaign's made again or a weighted copy,
+        # scaled in place: the same values)
+        own = design is not X or part.X is None
+        del X
+        condition_scaled = _condition_number(np.divide(design, norms, out=design) if own
+                                             else design / norms)
     diag = {
         "n": n_used, "p": p, "df_resid": dof, "rmse": np.sqrt(ss_res / n_used),
         "sigma": solved.sigma,
         "r2_centred": 1.0 - ss_fit / ss_tot if ss_tot > 0 else np.nan,
-        "condition_number": _condition_number(design),
-        "condition_number_scaled": (_condition_number(design / np.linalg.norm(design,
-                                                                              axis=0))
-                                    if p else 1.0),
+        "condition_number": condition_number,
+        "condition_number_scaled": condition_scaled if p else 1.0,
         "max_vif": (float(vif.max()) if not np.isnan(vif).any() else float(np.nanmax(vif)))
         if p else np.nan,
         "aic": aic, "bic": bic,
