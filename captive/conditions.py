@@ -56,7 +56,7 @@ from __future__ import annotations
 import datetime
 import math
 import warnings
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -66,6 +66,7 @@ import pandas as pd
 from scipy.constants import g as STANDARD_GRAVITY
 
 from ._lazy import Deferred, defer_fields
+from ._lean import is_large
 from ._repr import Brief
 from ._warn import warn as warn_caller
 from .errors import CampaignError, CaptiveError, ConditionsError, ConditionsWarning
@@ -412,15 +413,61 @@ def _test_conditions(campaign: Campaign) -> TestConditions:
         notes.append("no viscosity: give [facility] water_temperature (ITTC tables) or "
                      "[water] nu for the Reynolds numbers")
     table_rows = _table_rows(campaign, fac, water, per_run_columns, swept, beta_max)
+    if is_large(len(U)) and index is None:
+        # a huge campaign keeps how its per-run numbers are made, not the arrays: each made
+        # again (the same values) when a report reads it
+        per_run_columns = _PerRunColumns(U, L, nu, d, campaign, fac.water_depth)
     return TestConditions(
         campaign=campaign.name, facility=campaign.facility, water=water,
         table=Deferred(lambda: pd.DataFrame(table_rows, columns=list(_TABLE_COLUMNS)).astype(
             {"value": object}), table_rows),
-        runs=Deferred(lambda: pd.DataFrame(per_run_columns, index=(
+        runs=Deferred(lambda: pd.DataFrame(dict(per_run_columns), index=(
             _run_index(campaign) if index is None else index)), per_run_columns),
         checks=Deferred(lambda: pd.DataFrame(checks, columns=list(_CHECK_COLUMNS)).astype(
             {"passed": object}), checks),
         notes=tuple(notes), failed=failed)
+
+
+class _PerRunColumns(Mapping[str, np.ndarray]):
+    """The per-run columns of :func:`test_conditions` (``U, Fn, Re, water_depth, h_over_d,
+    speed_level``), each made when read, as :func:`_test_conditions` makes it, and not kept
+    (a huge campaign's: five arrays of its size)."""
+
+    _KEYS = ("U", "Fn", "Re", "water_depth", "h_over_d", "speed_level")
+
+    def __init__(self, speed: np.ndarray, length: float, nu: float | None, draft: float,
+                 campaign: Campaign, water_depth: float | None) -> None:
+        self._speed, self._length, self._nu, self._draft = speed, length, nu, draft
+        self._campaign, self._water_depth = campaign, water_depth
+
+    def _depth(self) -> np.ndarray:
+        campaign = self._campaign
+        if campaign.has_column("water_depth"):
+            return np.asarray(campaign.column("water_depth"), dtype=float)
+        return np.full(campaign.n_runs, self._water_depth if self._water_depth else np.nan)
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        U = self._speed
+        if key == "U":
+            return U
+        if key == "Fn":
+            return froude_number(U, self._length)
+        if key == "Re":
+            return (reynolds_number(U, self._length, self._nu) if self._nu
+                    else np.full(len(U), np.nan))
+        if key == "water_depth":
+            return self._depth()
+        if key == "h_over_d":
+            return self._depth() / self._draft
+        if key == "speed_level":
+            return speed_levels(U)
+        raise KeyError(key)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._KEYS)
+
+    def __len__(self) -> int:
+        return len(self._KEYS)
 
 
 _TABLE_COLUMNS = ("quantity", "value", "unit", "source")
