@@ -341,7 +341,7 @@ def _force_curve_rms(campaign: Campaign, reference: FitResult,
         measured[eq] = values[keep] if keep is not None else values
     rms: dict[str, list[float]] = {}
     rms_runs: dict[str, list[float]] = {}
-    sets = []
+    sets: list[Any] = []
     if is_large(n_runs):     # a huge campaign: the runs a chunk at a time
         sets, rms, rms_runs = _force_curve_rms_lean(reference, estimates, b, r, curve_b,
                                                     curve_r, measured)

@@ -334,7 +334,7 @@ def _test_conditions(campaign: Campaign) -> TestConditions:
     water = _water(campaign)
     nu = water["nu"]
     fn = froude_number(U, L)
-    per_run_columns = {
+    per_run_columns: Mapping[str, np.ndarray] = {
         "U": U, "Fn": fn,
         "Re": reynolds_number(U, L, nu) if nu else np.full(len(U), np.nan),
         "water_depth": depth, "h_over_d": depth / d, "speed_level": speed_levels(U),

@@ -1025,21 +1025,24 @@ def _least_squares(y: np.ndarray, X: np.ndarray | Deferred, w: np.ndarray) -> _S
     """Weighted least squares as statsmodels' WLS (OLS for unit weights), by QR; ``X`` may be
     a huge campaign's design as made when needed."""
     sw = np.sqrt(w)
+    design: np.ndarray
     if isinstance(X, Deferred):
         # a huge campaign's design, made for the QR (two copies of it, where numpy's qr holds
         # six: the same bits) and let go, then made again for the residuals
         projected, r = qr_projection(X.build(), sw, y * sw)
         params = np.linalg.solve(r, projected)
-        X = X.build()
+        design = X.build()
     elif is_large(X.shape[0]):
         projected, r = qr_projection(X, sw, y * sw)
         params = np.linalg.solve(r, projected)
+        design = X
     else:
         A = X * sw[:, None]
         q, r = np.linalg.qr(A)
         params = np.linalg.solve(r, q.T @ (y * sw))
-    resid = y - X @ params
-    n, p = X.shape
+        design = X
+    resid = y - design @ params
+    n, p = design.shape
     df = n - p
     scale = float(np.sum(w * resid**2) / df)
     r_inv = np.linalg.solve(r, np.eye(p))
@@ -1286,11 +1289,13 @@ def _solve_estimates(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
             stages = ((np.arange(len(est)), rows_all),)
         # a huge campaign's design is made again when read (from the runs' beta and r'), not
         # kept beside the other equations' and the campaign
-        remade = (Deferred(lambda est=est: _design(est, beta, r_prime)) if lean else None)
+        remade = _remade_design(est, beta, r_prime) if lean else None
         n, p = beta.size, len(est)
         if p and X is None:          # (a huge campaign's joint OLS or WLS fit)
+            assert remade is not None
             solved = _fit_joint(method, remade, y, w, norm, eq, campaign, n, p)
         elif p:
+            assert X is not None
             solved = _fit_stages(method, X, y, w, stages, norm, eq, campaign)
         else:
             solved = _Solved(np.zeros(0), np.zeros((0, 0)), np.zeros(0), w.copy(),
@@ -1300,7 +1305,8 @@ def _solve_estimates(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
             if len(cols) or not p:
                 used |= rows
         problem = EquationProblem(equation=eq, names=tuple(t.name for t in est),
-                                  X=X if remade is None else remade, y=y,
+                                  X=X if remade is None else remade,  # type: ignore[arg-type]
+                                  y=y,
                                   weights=solved.weights, stages=tuple(stages),
                                   base_weights=w, weight_scale=float(scale))
         problems_out[eq] = problem
@@ -1340,6 +1346,12 @@ def _solve_estimates(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
         columns.clear()
     return _Solution(coef_rows=coef_rows, covs=covs, problems=problems_out, down=down,
                      equations=parts, method=method, staged=staged)
+
+
+def _remade_design(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray) -> Deferred:
+    """A huge campaign's design of ``terms``, made again each time it is asked for (the same
+    values: :func:`design_matrix`)."""
+    return Deferred(lambda: _design(terms, beta, r_prime))
 
 
 @lru_cache(maxsize=1024)
