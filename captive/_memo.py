@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from ._lean import is_large
 from .campaign import nominal_levels
 
 __all__ = ["campaign_memo", "tested_levels"]
@@ -32,7 +33,8 @@ def campaign_memo(campaign: Any, key: Hashable, make: Callable[[], np.ndarray]) 
     if found is None:
         found = make()
         found.flags.writeable = False
-        memo[key] = found
+        if not is_large(found.size):
+            memo[key] = found    # (a huge campaign's is made again: kept, it pins the heap)
     return found
 
 

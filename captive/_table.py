@@ -124,6 +124,16 @@ class Table:
         return cls(data, kinds, build=build or (lambda: pd.DataFrame(list(rows),
                                                                     columns=list(columns))))
 
+    @classmethod
+    def remade(cls, columns: Mapping[str, Any], kinds: Mapping[str, str], *,
+               build: Callable[[], Any] | None = None) -> Table:
+        """A table whose ``columns`` mapping makes each column when read, and keeps none (a
+        huge campaign's per-run numbers, seldom read): ``kinds`` names every column's."""
+        table = cls({}, build=build)
+        table.columns = columns  # type: ignore[assignment]   # read through, never copied
+        table.kinds = dict(kinds)
+        return table
+
     # --- the plain view -------------------------------------------------------------------
     def _ensure_columns(self) -> None:
         if self.columns is None:

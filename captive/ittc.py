@@ -10,7 +10,7 @@ and :func:`captive.stability.stability_uncertainty`.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -127,9 +127,35 @@ def _run_conditions_table(conditions: TestConditions, campaign: Campaign) -> Tab
     if per_run is None or len(per_run["U"]) != campaign.n_runs \
             or (campaign.pmm is not None and campaign.pmm.n_runs):
         return Table.from_frame(build())
+    if not isinstance(per_run, dict):        # a huge campaign's, each made when read
+        names = [k for k in per_run if k != "speed_level"]
+        return Table.remade(_RunColumns(campaign, per_run, names),
+                            {"run": "O", **dict.fromkeys(names, "f")}, build=build)
     columns = {"run": campaign.column("run")}
     columns.update({k: v for k, v in per_run.items() if k != "speed_level"})
     return Table(columns, {"run": "O"}, build=build)
+
+
+class _RunColumns(Mapping[str, Any]):
+    """``run`` and the test conditions' per-run numbers ``names``, each read when asked for."""
+
+    def __init__(self, campaign: Campaign, per_run: Mapping[str, Any],
+                 names: list[str]) -> None:
+        self._campaign, self._per_run, self._names = campaign, per_run, names
+
+    def __getitem__(self, key: str) -> Any:
+        if key == "run":
+            return self._campaign.column("run")
+        if key not in self._names:
+            raise KeyError(key)
+        return self._per_run[key]
+
+    def __iter__(self) -> Iterator[str]:
+        yield "run"
+        yield from self._names
+
+    def __len__(self) -> int:
+        return 1 + len(self._names)
 
 
 def _without_infinite_dof(rows: Any) -> list[dict[str, Any]]:
