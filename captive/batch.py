@@ -337,10 +337,7 @@ def _write_state(path: Path, state: Mapping[str, Any], tmp_dir: str) -> None:
 
 
 def _state_bytes(state: Mapping[str, Any]) -> bytes:
-    try:            # a state is plain as a rule: the C encoder alone, which refuses the rest
-        return json.dumps(state, allow_nan=False).encode()
-    except (TypeError, ValueError):                      # numpy values, NaN: made plain
-        return json.dumps(to_plain(state), allow_nan=False).encode()
+    return json.dumps(to_plain(state), allow_nan=False).encode()
 
 
 def run_campaign(job: CampaignJob) -> CampaignOutcome:
