@@ -55,6 +55,7 @@ __all__ = [
     "Window",
     "detect_window",
     "effective_sample_size",
+    "filter_reach",
     "reduce_directory",
     "reduce_record",
     "window_statistics",
