@@ -52,6 +52,10 @@ def scalar(value: Any) -> Any:
     return value.item() if isinstance(value, np.generic) else value
 
 
+_ATOMS = frozenset((str, int, bool, type(None)))
+_FLOAT = frozenset((float,))
+
+
 def to_plain(value: Any) -> Any:
     """JSON-ready value: numpy scalars to Python, NaN and inf to None."""
     kind = type(value)
@@ -59,6 +63,15 @@ def to_plain(value: Any) -> Any:
         return value
     if kind is float:
         return value if value == value and value not in (math.inf, -math.inf) else None
+    if kind is list or kind is tuple:
+        # (quick ways for the usual lists: of text, ints, bools and None, or of finite floats;
+        # a sum of floats is finite only if every float is)
+        types = set(map(type, value))
+        if types <= _ATOMS or (types <= _FLOAT and math.isfinite(sum(value))):
+            return list(value)
+        return [to_plain(v) for v in value]
+    if kind is dict:
+        return {str(k): to_plain(v) for k, v in value.items()}
     if isinstance(value, Mapping):
         return {str(k): to_plain(v) for k, v in value.items()}
     if isinstance(value, Sequence) and not isinstance(value, str):
@@ -81,7 +94,7 @@ def column_values(column: pd.Series) -> list[Any]:
         return [None if v != v or v in (math.inf, -math.inf) else v for v in values]
     if kind in "iub":
         return values
-    if all(type(v) is str for v in values):
+    if set(map(type, values)) <= {str}:              # (all text: a quick test, in C)
         return values
     return [to_plain(v) for v in values]
 

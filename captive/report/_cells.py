@@ -33,8 +33,6 @@ __all__ = ["FORMULA_TRIGGERS", "TableCells", "csv_field", "csv_texts", "csv_valu
 # A spreadsheet evaluates a cell whose text starts with one of these (OWASP, "CSV Injection"):
 # such text is written with a leading apostrophe, so that it stays text.
 FORMULA_TRIGGERS = ("=", "+", "-", "@", "\t", "\r")
-# The same test on the values of a column joined by NUL: a match where a value starts.
-_TRIGGER_AT_START = re.compile("(?:^|\x00)[=+\\-@\t\r]")
 
 
 def neutralise(text: str) -> str:
@@ -67,6 +65,9 @@ def _csv_specials() -> str:
 
 _CSV_SPECIALS = _csv_specials()
 _CSV_QUOTE = re.compile("[" + re.escape(_CSV_SPECIALS) + "]")
+# Either test on the values of a column joined by NUL: a character to quote, or a formula
+# trigger where a value starts.
+_CSV_ESCAPE = re.compile("[" + re.escape(_CSV_SPECIALS) + "]|(?:^|\x00)[=+\\-@\t\r]")
 
 
 def csv_field(text: str) -> str:
@@ -81,13 +82,9 @@ def csv_field(text: str) -> str:
 
 json_string: Callable[[str], str] = json.encoder.encode_basestring_ascii  # type: ignore[attr-defined]
 
-# The repr of a float that is no number: null in JSON, empty in CSV (a float column's
-# missing value, None, is held as NaN). No finite float's repr has an "n".
-_NO_NUMBER = frozenset(("nan", "inf", "-inf"))
-
-
 def float_texts(values: np.ndarray) -> list[str | None]:
-    """``repr`` of each float (None for NaN and infinities), each distinct value's made once.
+    """``repr`` of each float (None for NaN and infinities: null in JSON, empty in CSV), each
+    distinct value's made once.
 
     The reprs are those of ``repr(list)`` (a list's repr is its items' reprs joined by
     ``", "``; no number's repr holds a comma). Values are told apart by their bits, so that
@@ -95,12 +92,11 @@ def float_texts(values: np.ndarray) -> list[str | None]:
     """
     if values.size == 0:
         return []
-    distinct, where = np.unique(values.view(np.int64), return_inverse=True)
-    whole = repr(distinct.view(np.float64).tolist())
-    texts: list[str | None] = whole[1:-1].split(", ")  # type: ignore[assignment]
-    if "n" in whole:
-        texts = [None if t in _NO_NUMBER else t for t in texts]
-    return np.array(texts, dtype=object)[where.reshape(-1)].tolist()
+    bits, where = np.unique(values.view(np.int64), return_inverse=True)
+    distinct = bits.view(np.float64)
+    texts = np.array(repr(distinct.tolist())[1:-1].split(", "), dtype=object)
+    texts[~np.isfinite(distinct)] = None
+    return texts[where.reshape(-1)].tolist()
 
 
 def int_texts(values: list[int]) -> list[str]:
@@ -161,8 +157,10 @@ def report_cells(tables: Mapping[str, Table]) -> dict[str, TableCells]:
                 floats.add(table.forms, j, values)
             elif kind in "iu":
                 ints.add(table.forms, j, values)
+            elif kind == "b":
+                table.forms[j] = ("b", table.plain(j))
             else:
-                table.forms[j] = _plain_form(table.plain(j), kind)
+                table.forms[j] = _text_or_plain(table, j)
     floats.place()
     ints.place()
     return cells
@@ -175,17 +173,17 @@ def csv_texts(strings: list[str]) -> list[str]:
 
 def _csv_clean(strings: list[str]) -> bool:
     """No value needs quoting or neutralising in CSV (asked of the values joined by NUL)."""
-    joined = "\x00".join(strings)
-    return _CSV_QUOTE.search(joined) is None and _TRIGGER_AT_START.search(joined) is None
+    return _CSV_ESCAPE.search("\x00".join(strings)) is None
 
 
-def _plain_form(plain: list[Any], kind: str) -> tuple[str, list[Any]]:
-    """``("b", bools)``, ``("s", strings)`` or ``("O", plain values)``."""
-    if kind == "b":
-        return "b", plain
-    if set(map(type, plain)) <= {str}:
-        return "s", plain
-    return "O", plain
+def _text_or_plain(table: TableCells, j: int) -> tuple[str, list[Any]]:
+    """Column ``j`` of objects as ``("s", strings)`` (all text) or ``("O", plain values)``."""
+    values, kind = table.raw[j]
+    if isinstance(values, np.ndarray):
+        values = values.tolist()
+    if set(map(type, values)) <= {str}:          # (:func:`plain_values` keeps text as it is)
+        return "s", values
+    return "O", table.plain(j)
 
 
 class TableCells:

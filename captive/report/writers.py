@@ -8,6 +8,7 @@ properties carry a fixed date).
 from __future__ import annotations
 
 import base64
+import functools
 import html
 import json
 import math
@@ -131,10 +132,14 @@ def _json_records(cells: TableCells) -> str:
     columns = cells.json()
     if not columns or not columns[0]:
         return "[]"
-    # one record a row: a %-template of the keys, filled with the row's cells
-    record = "{" + ", ".join(_json_string(n).replace("%", "%%") + ": %s"
-                             for n in cells.names) + "}"
+    record = _json_record(tuple(cells.names))
     return "[" + ", ".join(map(record.__mod__, zip(*columns, strict=True))) + "]"
+
+
+@functools.lru_cache(maxsize=1024)
+def _json_record(names: tuple[str, ...]) -> str:
+    """A row record as a %-template of its keys, to fill with the row's cells."""
+    return "{" + ", ".join(_json_string(n).replace("%", "%%") + ": %s" for n in names) + "}"
 
 
 # --- CSV (tidy, long) ---------------------------------------------------------------------------
@@ -167,10 +172,7 @@ def render_csv(report: Report, cells: Mapping[str, TableCells] | None = None) ->
             items = csv_texts(keys)
         else:                                           # (a number is not neutralised)
             items = [_csv_field(neutralise(k) if isinstance(k, str) else str(k)) for k in keys]
-        # a row of the table is one %-template of its lines, filled with its item and cells
-        head = _csv_field(name).replace("%", "%%")
-        row = "".join(f"{head},%s,{field},%s\n" for field in
-                      [f.replace("%", "%%") for f in csv_texts(fields)])
+        row = _csv_row(name, tuple(fields))
         columns: list[list[str]] = []
         for column in table.csv():
             columns += (items, column)
@@ -178,6 +180,15 @@ def render_csv(report: Report, cells: Mapping[str, TableCells] | None = None) ->
     for i, note in enumerate(report.notes):
         lines.append(f"notes,{i + 1},text,{_csv_field(neutralise(note))}\n")
     return _encode("".join(lines))
+
+
+@functools.lru_cache(maxsize=1024)            # (the same tables in every campaign's report)
+def _csv_row(name: str, fields: tuple[str, ...]) -> str:
+    """A row of the table ``name`` as one %-template of its lines, to fill with the row's item
+    and its cells: ``name,%s,field,%s\n`` a field."""
+    head = _csv_field(name).replace("%", "%%")
+    return "".join(f"{head},%s,{field},%s\n" for field in
+                   [f.replace("%", "%%") for f in csv_texts(list(fields))])
 
 
 def render_table_csv(table: pd.DataFrame) -> bytes:

@@ -167,3 +167,24 @@ def test_the_wide_csv_is_what_pandas_writes(columns, by_column):
     table = pd.DataFrame(columns)
     assert render_table_csv(table) == _pandas_wide_csv(table)
     assert (wide_csv(table) is not None) is by_column      # written column by column, or by pandas
+
+
+@pytest.mark.parametrize("value", [
+    [1.5, -0.0, 2.0], [1e308, 1e308], [1.0, math.nan], [math.inf], (1, "a", None, True),
+    [1, 2.5], [np.float64(1.5), 2.0], {"a": [1.0, math.nan], 2: ("x", [math.inf, 3])},
+    [[1.0, math.nan], "y"], [], (),
+], ids=repr)
+def test_to_plain_is_each_value_made_plain(value):
+    def by_hand(v):
+        if isinstance(v, dict):
+            return {str(k): by_hand(x) for k, x in v.items()}
+        if isinstance(v, list | tuple):
+            return [by_hand(x) for x in v]
+        if isinstance(v, float) and not math.isfinite(v):
+            return None
+        return v.item() if isinstance(v, np.generic) else v
+
+    out = to_plain(value)
+    assert out == by_hand(value)
+    assert json.dumps(out, allow_nan=False) == json.dumps(by_hand(value), allow_nan=False)
+    assert [type(x) for x in out] == [type(x) for x in by_hand(value)]
