@@ -26,26 +26,25 @@ from ._plain import to_plain
 __all__ = ["Table", "TableMap", "column_kind", "plain_values"]
 
 
-_FLOATS = frozenset((float, np.float64, np.float32))
-_BOOLS = frozenset((bool, np.bool_))
-_INTS = frozenset((int, np.int64, np.int32))
-_NONE = type(None)
-_KNOWN = _FLOATS | _BOOLS | _INTS | {_NONE}
-
-
 def column_kind(values: Sequence[Any]) -> str:
     """The dtype kind pandas gives a column made from these Python values.
 
     ``"b"`` (all bool), ``"i"`` (all int), ``"f"`` (numbers with at least one float, or numbers
     and None: None becomes NaN), ``"O"`` anything else (text, None alone, bool with None).
     """
-    types = set(map(type, values))               # (the values' types, found in C)
-    if not types <= _KNOWN:
-        return "O"
-    has_float = not types.isdisjoint(_FLOATS)
-    has_bool = not types.isdisjoint(_BOOLS)
-    has_int = not types.isdisjoint(_INTS)
-    has_none = _NONE in types
+    has_float = has_int = has_none = has_bool = False
+    for v in values:
+        t = type(v)
+        if t is float or t is np.float64 or t is np.float32:
+            has_float = True
+        elif t is bool or t is np.bool_:
+            has_bool = True
+        elif t is int or t is np.int64 or t is np.int32:
+            has_int = True
+        elif v is None:
+            has_none = True
+        else:
+            return "O"
     if has_bool:
         return "b" if not (has_float or has_int or has_none) else "O"
     if has_float or (has_int and has_none):
