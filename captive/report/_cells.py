@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .._plain import column_values
+from .._plain import column_values, to_plain
 from .._table import Table, plain_values
 
 __all__ = ["FORMULA_TRIGGERS", "TableCells", "csv_field", "csv_texts", "csv_value", "float_texts",
@@ -65,9 +65,8 @@ def _csv_specials() -> str:
 
 _CSV_SPECIALS = _csv_specials()
 _CSV_QUOTE = re.compile("[" + re.escape(_CSV_SPECIALS) + "]")
-# Either test on the values of a column joined by NUL: a character to quote, or a formula
-# trigger where a value starts.
-_CSV_ESCAPE = re.compile("[" + re.escape(_CSV_SPECIALS) + "]|(?:^|\x00)[=+\\-@\t\r]")
+# A formula trigger where a value starts, in values joined by NUL.
+_TRIGGERS_AFTER_NUL = tuple("\x00" + t for t in FORMULA_TRIGGERS)
 
 
 def csv_field(text: str) -> str:
@@ -172,8 +171,16 @@ def csv_texts(strings: list[str]) -> list[str]:
 
 
 def _csv_clean(strings: list[str]) -> bool:
-    """No value needs quoting or neutralising in CSV (asked of the values joined by NUL)."""
-    return _CSV_ESCAPE.search("\x00".join(strings)) is None
+    """No value needs quoting or neutralising in CSV (asked of the values joined by NUL, by
+    substring tests: each a quick scan in C)."""
+    joined = "\x00".join(strings)
+    if _CSV_SPECIALS == ',"\n':                   # (the usual set)
+        if "," in joined or '"' in joined or "\n" in joined:
+            return False
+    elif _CSV_QUOTE.search(joined) is not None:
+        return False
+    return not joined.startswith(FORMULA_TRIGGERS) and not any(
+        t in joined for t in _TRIGGERS_AFTER_NUL)
 
 
 def _text_or_plain(table: TableCells, j: int) -> tuple[str, list[Any]]:
@@ -307,8 +314,6 @@ def _csv_field_of(value: Any) -> str:
 def csv_value(value: Any) -> str:
     """A value as the CSV report's text (before quoting): numbers by ``repr``, no number
     empty, lists joined by ``;``, text neutralised."""
-    from .._plain import to_plain
-
     if value is None:
         return ""
     if type(value) is float:
