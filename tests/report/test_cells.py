@@ -188,3 +188,14 @@ def test_to_plain_is_each_value_made_plain(value):
     assert out == by_hand(value)
     assert json.dumps(out, allow_nan=False) == json.dumps(by_hand(value), allow_nan=False)
     assert [type(x) for x in out] == [type(x) for x in by_hand(value)]
+
+
+def test_text_columns_escaped_as_value_by_value():
+    from captive.report._cells import csv_field, csv_texts, neutralise
+
+    rng = np.random.default_rng(11)
+    alphabet = list('ab ,"\n\r\t=+-@\x00x')
+    for _ in range(3000):
+        column = ["".join(rng.choice(alphabet, size=rng.integers(0, 4)))
+                  for _ in range(rng.integers(0, 4))]
+        assert csv_texts(column) == [csv_field(neutralise(v)) for v in column], column
