@@ -156,9 +156,8 @@ def render_csv(report: Report, cells: Mapping[str, TableCells] | None = None) ->
     if cells is None:
         cells = _cells(report)
     lines = ["section,item,field,value\n"]
-    for key, value in _flatten(report.meta):
-        lines.append(f"meta,{_csv_field(neutralise(key))},value,"
-                     f"{_csv_field(_csv_value(value))}\n")
+    lines += [(_text_meta_line if type(value) is str else _meta_line)(key, value)
+              for key, value in _flatten(report.meta)]
     for name, table in cells.items():
         fields = table.names
         if not fields:
@@ -180,6 +179,16 @@ def render_csv(report: Report, cells: Mapping[str, TableCells] | None = None) ->
     for i, note in enumerate(report.notes):
         lines.append(f"notes,{i + 1},text,{_csv_field(neutralise(note))}\n")
     return _encode("".join(lines))
+
+
+def _meta_line(key: str, value: Any) -> str:
+    """The CSV line of a metadata value."""
+    return f"meta,{_csv_field(neutralise(key))},value,{_csv_field(_csv_value(value))}\n"
+
+
+# The lines of text values, most the same in every campaign, made once (not of numbers: a cache
+# holds 0.0 and -0.0, or 1 and True, as one key).
+_text_meta_line = functools.lru_cache(maxsize=4096)(_meta_line)
 
 
 @functools.lru_cache(maxsize=1024)            # (the same tables in every campaign's report)
