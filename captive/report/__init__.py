@@ -158,16 +158,26 @@ def _diagnostics_table(result: Any) -> Table:
     return Table(columns, {"equation": "O", **kinds}, build=build)
 
 
+_FORMULA_COLUMNS = ("set", "model", "system", "basis", "added_mass", "name", "value")
+
+
 def _formula_table(analysis: CampaignAnalysis) -> Table:
-    rows = []
+    columns: dict[str, list[Any]] = {c: [] for c in _FORMULA_COLUMNS}
     for name, est in analysis.formulas.items():
         fs = REGISTRY[name]
-        for coef, value in est.values.items():
-            rows.append({"set": name, "model": fs.model, "system": fs.system,
-                         "basis": fs.basis, "added_mass": fs.added_mass, "name": coef,
-                         "value": value})
-    return Table.from_rows(rows, ["set", "model", "system", "basis", "added_mass", "name",
-                                  "value"])
+        n = len(est.values)
+        for column, value in (("set", name), ("model", fs.model), ("system", fs.system),
+                              ("basis", fs.basis), ("added_mass", fs.added_mass)):
+            columns[column] += [value] * n
+        columns["name"] += list(est.values)
+        columns["value"] += list(est.values.values())
+
+    def build() -> pd.DataFrame:           # (as from the rows, one dict a formula value)
+        return pd.DataFrame([dict(zip(_FORMULA_COLUMNS, row, strict=True))
+                             for row in zip(*columns.values(), strict=True)],
+                            columns=list(_FORMULA_COLUMNS))
+
+    return Table(columns, build=build)
 
 
 def _extremes(values: Any) -> list[float]:
