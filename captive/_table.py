@@ -73,7 +73,7 @@ def plain_values(values: Any, kind: str) -> list[Any]:
         return [int(v) for v in out]
     if kind == "b":
         return [bool(v) for v in out]
-    if all(type(v) is str for v in out):
+    if set(map(type, out)) <= {str}:                  # (all text: a quick test, in C)
         return out
     return [to_plain(v) for v in out]
 
@@ -194,6 +194,8 @@ class Table:
         if isinstance(values, np.ndarray):
             inf = np.isinf(values.astype(float, copy=False))
             return int(np.argmax(inf)) if inf.any() else None
+        if math.inf not in values and -math.inf not in values:    # (two scans in C)
+            return None
         for i, v in enumerate(values):
             if v is not None and v in (math.inf, -math.inf):
                 return i
