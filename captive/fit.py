@@ -947,7 +947,7 @@ def variance_inflation(X: np.ndarray) -> np.ndarray:
     G = Z.T @ Z
     diag = np.diag(G)
     out = np.empty(p)
-    if np.all(diag > 0) and np.linalg.cond(G) < 1e10:
+    if np.all(diag > 0) and _condition_number(G) < 1e10:     # (numpy.linalg.cond's number)
         # ssr of z_j on the others = 1 / (G^-1)_jj, so 1 - R_j^2 = 1 / ((G^-1)_jj G_jj)
         ratio = np.diag(np.linalg.inv(G)) * diag
         clipped = np.clip(1.0 - 1.0 / ratio, 0.0, 1.0 - 1e-15)
@@ -1307,12 +1307,14 @@ def _equation_summary(part: _EquationFit, method: str, staged: bool
         ss_tot = float(np.sum((y_used - y_used.mean()) ** 2))
         ss_fit = ss_res
     dof = n_used - p
-    ssr_w = float(np.sum(wn * r_used**2))
+    # (unit weights but for WLS: their weighted sums are the plain ones, their logs 0)
+    weighted = method == "wls"
+    ssr_w = float(np.sum(wn * r_used**2)) if weighted else ss_res
     if method == "rlm" or ssr_w <= 0:
         aic = bic = np.nan
     else:
         llf = (-0.5 * n_used * (np.log(2 * np.pi) + np.log(ssr_w / n_used) + 1)
-               + 0.5 * float(np.sum(np.log(wn))))
+               + 0.5 * (float(np.sum(np.log(wn))) if weighted else 0.0))
         aic, bic = -2 * llf + 2 * p, -2 * llf + p * np.log(n_used)
     loo_used = loo if every else loo[used]
     design = X if every and method != "wls" else (
