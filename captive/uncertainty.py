@@ -426,11 +426,21 @@ class _Chain:
 
 
 def _criterion(result: FitResult, params: Mapping[str, float], campaign: Campaign) -> float:
+    return _criterion_of(result.form, params, *_mass_and_lever(campaign))
+
+
+def _mass_and_lever(campaign: Campaign) -> tuple[float | None, float | None]:
+    """m' and x'_G = x_G / L (None where not given)."""
+    c = campaign.condition
+    return campaign.mass_prime, (c.x_G / campaign.ship.L if c.x_G is not None else None)
+
+
+def _criterion_of(form: Any, params: Mapping[str, float], m: float | None,
+                  xg: float | None) -> float:
+    """C of a form's coefficients ``params`` (NaN without the four linear derivatives)."""
     from .stability import stability_index
 
-    d = paper_linear_derivatives(result.form, params)
-    m = campaign.mass_prime
-    xg = campaign.condition.x_G / campaign.ship.L if campaign.condition.x_G is not None else None
+    d = paper_linear_derivatives(form, params)
     if not all(math.isfinite(d[k]) for k in ("Yb", "Yr", "Nb", "Nr")):
         return math.nan
     return float(stability_index(d["Yb"], d["Yr"], d["Nb"], d["Nr"], m, xg)["C"])
@@ -877,10 +887,16 @@ def uncertainty_budget(result: FitResult, campaign: Campaign, *, method: str = "
 
     # precision part: the fit's covariance, equation blocks
     cov_a = np.zeros((p, p))
+    position = {n: i for i, n in enumerate(names)}
     for cov_names, cov in covs.values():
-        sel = [k for k, n in enumerate(cov_names) if n in names]
-        idx = [names.index(cov_names[k]) for k in sel]
-        cov_a[np.ix_(idx, idx)] = cov[np.ix_(sel, sel)]
+        sel = [k for k, n in enumerate(cov_names) if n in position]
+        idx = [position[cov_names[k]] for k in sel]
+        if not sel:
+            continue
+        if sel == list(range(len(cov_names))) and idx == list(range(idx[0], idx[0] + len(idx))):
+            cov_a[idx[0]:idx[0] + len(idx), idx[0]:idx[0] + len(idx)] = cov   # a block as it is
+        else:
+            cov_a[np.ix_(idx, idx)] = cov[np.ix_(sel, sel)]
     grad_c = _criterion_gradient(chain, campaign, result, np.sqrt(np.diag(cov_a)), params)
     u_a = np.append(np.sqrt(np.diag(cov_a)),
                     math.sqrt(max(float(grad_c @ cov_a @ grad_c), 0.0))
@@ -983,7 +999,6 @@ def uncertainty_budget(result: FitResult, campaign: Campaign, *, method: str = "
         return table[table["name"].isin(kept_names)].reset_index(drop=True)
 
     cov_total = cov_a + cov_b
-    position = {n: i for i, n in enumerate(names)}
 
     def covariance() -> dict[str, pd.DataFrame]:
         out = {}
@@ -1019,21 +1034,23 @@ def _criterion_gradient(chain: _Chain, campaign: Campaign, result: FitResult,
     """dC / d theta at the fitted values (C is bilinear in the derivatives: exact)."""
     params = dict(params) if params is not None else _params(result)
     grad = np.zeros(len(chain.names))
-    linear = _linear_term_names(result.form)
-    at_fit = math.nan
+    form = result.form
+    linear = _linear_term_names(form)
+    m, xg = _mass_and_lever(campaign)
+    at_fit = None
     for j, name in enumerate(chain.names):
         if name not in linear:
             # C does not depend on it: the difference below would be C - C, exactly 0 (NaN
             # when C is)
-            if math.isnan(at_fit):
-                at_fit = _criterion(result, params, campaign)
+            if at_fit is None:
+                at_fit = _criterion_of(form, params, m, xg)
             grad[j] = 0.0 if math.isfinite(at_fit) else math.nan
             continue
         h = float(steps[j]) if steps[j] > 0 else 1e-6
         up, down = dict(params), dict(params)
         up[name] += h
         down[name] -= h
-        grad[j] = (_criterion(result, up, campaign) - _criterion(result, down, campaign)) / (2 * h)
+        grad[j] = (_criterion_of(form, up, m, xg) - _criterion_of(form, down, m, xg)) / (2 * h)
     return grad
 
 
