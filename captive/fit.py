@@ -588,7 +588,8 @@ def design_matrix(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray) 
     r_prime = np.asarray(r_prime, dtype=float)
     if not terms:
         return np.empty((np.broadcast(beta, r_prime).size, 0))
-    return np.column_stack([t.column(beta, r_prime) for t in terms])
+    columns = TermColumns(beta, r_prime)         # factors shared by the terms
+    return np.column_stack([columns(t) for t in terms])
 
 
 def _design(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray,
