@@ -342,4 +342,4 @@ def test_the_curve_domain_is_each_levels_own_linspace_to_the_last_bit():
                              25 if b[r == v].max() > b[r == v].min() else 1) for v in levels]
         got_r, got_b = _domain_arrays(camp, 25, pure_drift_only=drift_only)
         assert got_b.tobytes() == np.concatenate(grids).tobytes()
-        assert got_r.tolist() == [v for v, g in zip(levels, grids) for _ in g]
+        assert got_r.tolist() == [v for v, g in zip(levels, grids, strict=True) for _ in g]
