@@ -14,7 +14,7 @@ import numpy as np
 
 from .campaign import nominal_levels
 
-__all__ = ["campaign_memo", "tested_levels"]
+__all__ = ["campaign_memo", "tested_levels", "tested_speeds"]
 
 _KEY = "_analysis_memo"
 
@@ -41,3 +41,13 @@ def tested_levels(campaign: Any, column: str, tolerance: float) -> np.ndarray:
     the force-curve domain both group r' so), once a campaign."""
     return campaign_memo(campaign, ("nominal_levels", column, tolerance),
                          lambda: nominal_levels(campaign.column(column), tolerance))
+
+
+def tested_speeds(campaign: Any) -> np.ndarray:
+    """Each run's nominal speed (:func:`captive.conditions.speed_levels` of ``U`` at its
+    default tolerance), once a campaign."""
+    from .conditions import SPEED_TOLERANCE, speed_levels
+
+    return campaign_memo(campaign, ("speed_levels", SPEED_TOLERANCE),
+                         lambda: speed_levels(np.asarray(campaign.column("U"), dtype=float),
+                                              SPEED_TOLERANCE))

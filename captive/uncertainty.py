@@ -82,12 +82,11 @@ from scipy import special
 from ._distributions import f_sf
 from ._lazy import Deferred, defer_fields, deferred
 from ._lsq import EquationProblem
-from ._memo import tested_levels
+from ._memo import tested_levels, tested_speeds
 from ._plain import records, to_plain
 from ._repr import Brief
 from ._warn import warn
 from .campaign import BETA_DEG_TOLERANCE, R_PRIME_TOLERANCE, TEST_TYPES, Campaign
-from .conditions import SPEED_TOLERANCE, speed_levels
 from .conventions import force_scale, moment_scale
 from .errors import CampaignWarning, UncertaintyError
 from .fit import FitResult, fit
@@ -536,8 +535,7 @@ def setting_ids(campaign: Campaign) -> np.ndarray:
     the order the settings first appear."""
     column = campaign.column
     parts = [_test_codes(column("test")),
-             _codes(np.round(speed_levels(np.asarray(column("U"), dtype=float),
-                                          SPEED_TOLERANCE), 9)),
+             _codes(np.round(tested_speeds(campaign), 9)),
              _codes(np.round(tested_levels(campaign, "beta_deg", BETA_DEG_TOLERANCE), 9)),
              _codes(np.round(tested_levels(campaign, "r_prime", R_PRIME_TOLERANCE), 9))]
     combined = np.zeros(campaign.n_runs, dtype=np.int64)
