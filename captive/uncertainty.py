@@ -670,8 +670,8 @@ defer_fields(RepeatAnalysis, ("groups", "pure_error"))
 def _joined_by_group(ids: np.ndarray, codes: np.ndarray, n_groups: int) -> list[str]:
     """The ids of each group (in their order), joined by ``;``: one sort, not a pass a group."""
     order = np.argsort(codes, kind="stable")
-    bounds = np.searchsorted(codes[order], np.arange(n_groups + 1))
-    ordered = ids[order]
+    bounds = np.searchsorted(codes[order], np.arange(n_groups + 1)).tolist()
+    ordered = ids[order].tolist()          # Python strings: joined without numpy's per item
     return [";".join(ordered[bounds[k]:bounds[k + 1]]) for k in range(n_groups)]
 
 
