@@ -1215,7 +1215,8 @@ def _solve_estimates(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
                   if fix else np.zeros(beta.size))
         y = y_obs - offset
         w_abs = arr.weights
-        w = w_abs / w_abs.mean()
+        mean_weight = w_abs.mean()
+        w = w_abs / mean_weight
         stages: tuple[tuple[np.ndarray, np.ndarray], ...]
         if staged:
             stages = (
@@ -1235,7 +1236,7 @@ def _solve_estimates(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
                 used |= rows
         problem = EquationProblem(equation=eq, names=tuple(t.name for t in est), X=X, y=y,
                                   weights=solved.weights, stages=tuple(stages),
-                                  base_weights=w, weight_scale=float(w_abs.mean()))
+                                  base_weights=w, weight_scale=float(mean_weight))
         problems_out[eq] = problem
         parts[eq] = _EquationFit(X=X, y=y, y_obs=y_obs, w=w, w_abs=w_abs, solved=solved,
                                  problem=problem, stages=stages, used=used)
