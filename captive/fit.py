@@ -991,16 +991,24 @@ class _Stage:
     sigma: float
 
 
-def _least_squares(y: np.ndarray, X: np.ndarray, w: np.ndarray) -> _Stage:
-    """Weighted least squares as statsmodels' WLS (OLS for unit weights), by QR."""
-    sw = np.sqrt(w)
-    A = X * sw[:, None]
+def _least_squares(y: np.ndarray, X: np.ndarray, w: np.ndarray,
+                   unit_weights: bool = False) -> _Stage:
+    """Weighted least squares as statsmodels' WLS (OLS for unit weights), by QR.
+
+    ``unit_weights``: every weight is 1 (OLS), and the products by ``sqrt(w)`` and ``w``,
+    exact, are left out (the same numbers: a product keeps its operand's memory layout).
+    """
+    if unit_weights:
+        A, y_w = X, y
+    else:
+        sw = np.sqrt(w)
+        A, y_w = X * sw[:, None], y * sw
     q, r = np.linalg.qr(A)
-    params = np.linalg.solve(r, q.T @ (y * sw))
+    params = np.linalg.solve(r, q.T @ y_w)
     resid = y - X @ params
     n, p = X.shape
     df = n - p
-    scale = float(np.sum(w * resid**2) / df)
+    scale = float(np.sum(resid**2 if unit_weights else w * resid**2) / df)
     r_inv = np.linalg.solve(r, np.eye(p))
     return _Stage(params=params, cov=scale * (r_inv @ r_inv.T), df_resid=float(df),
                   weights=w, sigma=math.sqrt(scale))
@@ -1008,7 +1016,7 @@ def _least_squares(y: np.ndarray, X: np.ndarray, w: np.ndarray) -> _Stage:
 
 def _solve(method: str, y: np.ndarray, X: np.ndarray, w: np.ndarray, norm: Any) -> _Stage:
     if method in ("ols", "wls"):
-        return _least_squares(y, X, w)
+        return _least_squares(y, X, w, unit_weights=method == "ols")
     import statsmodels.api as sm
 
     res = sm.RLM(y, X, M=norm()).fit()
