@@ -1620,6 +1620,7 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
                        f"{int(is_ott.sum())} OTT and {int((~is_ott).sum())} RAT runs")
     at_runs = TermColumns(beta, r_prime)
     columns = {t.name: at_runs(t) for t in form.terms}
+    del at_runs                 # (its factors: the columns hold what the fit needs)
     chosen, left_out, runs_to_add = _choose_terms(form, campaign.name, beta, r_prime,
                                                   candidates, staged, undetermined == "drop",
                                                   columns)

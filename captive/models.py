@@ -165,20 +165,29 @@ class TermColumns:
     hand-written regressor) is evaluated by its regressor.
     """
 
+    #: Products of factors are kept up to this many runs (beyond, each is made when asked:
+    #: a huge campaign holds its few factors, not a column a term).
+    KEEP_PRODUCTS_UP_TO = 1 << 16
+
     def __init__(self, beta: Any, r_prime: Any) -> None:
         self.beta, self.r_prime = np.broadcast_arrays(np.asarray(beta, dtype=float),
                                                       np.asarray(r_prime, dtype=float))
         self._factors: dict[tuple[str, bool, int], np.ndarray] = {}
         self._products: dict[tuple[tuple[str, bool, int], ...], np.ndarray] = {}
+        self._keep = self.beta.size <= self.KEEP_PRODUCTS_UP_TO
 
     def __call__(self, term: Term) -> np.ndarray:
         if term.factors is None:
             return term.column(self.beta, self.r_prime)
-        product = self._products.get(term.factors)
+        return term.sign * self._product_of(term.factors)   # (a new array: products shared)
+
+    def _product_of(self, factors: tuple[tuple[str, bool, int], ...]) -> np.ndarray:
+        product = self._products.get(factors)
         if product is None:
-            product = self._product(term.factors)
-            self._products[term.factors] = product
-        return term.sign * product          # (a new array: the product is shared)
+            product = self._product(factors)
+            if self._keep:
+                self._products[factors] = product
+        return product
 
     def scaled(self, term: Term, factor: float) -> np.ndarray:
         """``factor * self(term)`` to the last bit, in one product: ``(factor * sign) *
@@ -186,11 +195,7 @@ class TermColumns:
         is symmetric in sign)."""
         if term.factors is None:
             return factor * self(term)
-        product = self._products.get(term.factors)
-        if product is None:
-            product = self._product(term.factors)
-            self._products[term.factors] = product
-        return (factor * term.sign) * product
+        return (factor * term.sign) * self._product_of(term.factors)
 
     def _product(self, factors: tuple[tuple[str, bool, int], ...]) -> np.ndarray:
         out = None

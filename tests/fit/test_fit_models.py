@@ -153,7 +153,8 @@ def test_built_in_forms_are_declared_as_printed_and_checked():
         check_form(declare("bad", description="", X=("Xv = v'",)))
 
 
-def test_term_columns_are_each_terms_regressor_to_the_last_bit():
+@pytest.mark.parametrize("keep", [True, False])
+def test_term_columns_are_each_terms_regressor_to_the_last_bit(keep, monkeypatch):
     """TermColumns shares factors between terms; each column must still be the regressor's
     own ``sign * 1 * f1 * f2 ...``, bit for bit (zeros of both signs and NaN included), and a
     term without factors falls back to its regressor."""
@@ -161,6 +162,8 @@ def test_term_columns_are_each_terms_regressor_to_the_last_bit():
 
     from captive.models import MODELS, TermColumns
 
+    if not keep:                                  # a huge campaign: products not kept
+        monkeypatch.setattr(TermColumns, "KEEP_PRODUCTS_UP_TO", 10)
     rng = np.random.default_rng(7)
     beta = np.r_[rng.normal(0, 0.3, 200), 0.0, -0.0, np.nan, 0.2]
     r_prime = np.r_[rng.normal(0, 0.5, 200), -0.0, 0.0, 0.4, np.nan]
@@ -172,3 +175,4 @@ def test_term_columns_are_each_terms_regressor_to_the_last_bit():
             bare = replace(term, factors=None)
             assert columns(bare).tobytes() == by_regressor.tobytes(), term.name
     assert np.shares_memory(columns(MODELS["linear"].term("Yb")), beta) is False
+    assert bool(columns._products) is keep
