@@ -47,6 +47,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ._memo import tested_levels
 from ._plain import records
 from ._repr import Brief
 from ._table import Table
@@ -69,7 +70,7 @@ from .across import (
 )
 from .across import linear_derivatives as across_linear
 from .across import nonlinear_derivatives as across_nonlinear
-from .campaign import R_PRIME_TOLERANCE, Campaign, load_campaign, nominal_levels
+from .campaign import R_PRIME_TOLERANCE, Campaign, load_campaign
 from .errors import CampaignError, CaptiveError
 from .fit import FitResult, fit
 from .formulas import (
@@ -81,7 +82,8 @@ from .formulas import (
     hull_sets,
     model_forces,
 )
-from .models import ModelForm, get_model
+from .formulas._forces import _model_forces
+from .models import ModelForm, TermColumns, get_model
 
 __all__ = ["Comparison", "KIJIMA_REGRESSIONS", "coefficient_table", "compare",
            "eq_4_22_lines", "fit_forms", "force_curve_rms", "force_curves", "hull_form_regression",
@@ -224,15 +226,27 @@ def curve_domain(campaign: Campaign, n_beta: int = N_BETA) -> pd.DataFrame:
 def _domain_arrays(campaign: Campaign, n_beta: int, *, pure_drift_only: bool = False
                    ) -> tuple[np.ndarray, np.ndarray]:
     """``(r', beta)`` of :func:`curve_domain` as arrays (only r' = 0 when asked)."""
-    r = nominal_levels(campaign.column("r_prime"), R_PRIME_TOLERANCE)
-    b = campaign.column("beta")
+    r = tested_levels(campaign, "r_prime", R_PRIME_TOLERANCE)
+    b = np.asarray(campaign.column("beta"), dtype=float)
+    levels, at_level = np.unique(r, return_inverse=True)
+    low = np.full(levels.size, np.inf)
+    high = np.full(levels.size, -np.inf)
+    np.minimum.at(low, at_level.reshape(-1), b)         # each level's tested extremes
+    np.maximum.at(high, at_level.reshape(-1), b)
+    keep = np.flatnonzero(levels == 0) if pure_drift_only else np.arange(levels.size)
+    spread = keep[high[keep] > low[keep]]
+    grids = {}
+    if spread.size and n_beta > 1 and np.all((high[spread] - low[spread]) / (n_beta - 1) > 0):
+        # one linspace for every level with a spread: each row as the level's own call (no
+        # zero step, which linspace would treat apart)
+        grids = dict(zip(spread.tolist(), np.linspace(low[spread], high[spread], n_beta,
+                                                       axis=1), strict=True))
     rs, bs = [], []
-    for level in np.unique(r):
-        if pure_drift_only and level != 0:
-            continue
-        at = b[r == level]
-        grid = np.linspace(at.min(), at.max(), n_beta if at.max() > at.min() else 1)
-        rs.append(np.full(grid.size, float(level)))
+    for k in keep.tolist():
+        grid = grids.get(k)
+        if grid is None:
+            grid = np.linspace(low[k], high[k], n_beta if high[k] > low[k] else 1)
+        rs.append(np.full(grid.size, float(levels[k])))
         bs.append(grid)
     if not rs:
         return np.empty(0), np.empty(0)
@@ -315,36 +329,49 @@ def _force_curve_rms(campaign: Campaign, reference: FitResult,
     estimates = _estimates(campaign, estimates)
     drift_only = not reference.fits_yaw_rate
     curve_r, curve_b = _domain_arrays(campaign, n_beta, pure_drift_only=drift_only)
-    fitted = _predicted(reference, np.asarray(curve_b, dtype=float),
-                        np.asarray(curve_r, dtype=float))
     b, r = campaign.column("beta"), campaign.column("r_prime")
     keep = r == 0 if drift_only else None
     if keep is not None:
         b, r = b[keep], r[keep]
-    rows = []
+    # every set evaluated at the runs and on the curves together (each term's column made
+    # once for all sets, each value as at the runs or the curves alone)
+    n_runs = b.size
+    both = TermColumns(np.concatenate([b, curve_b]), np.concatenate([r, curve_r]))
+    fitted = {col: values[n_runs:] for col, values in
+              _predicted(reference, both.beta, both.r_prime, both).items()}
+    measured = {}
+    for eq in ("Y", "N"):
+        values = campaign.column(f"{eq}_prime")
+        measured[eq] = values[keep] if keep is not None else values
+    sets = []
     for set_name, est in estimates.items():
         model = REGISTRY[set_name].model
-        at_runs = model_forces(model, est.values, b, r)
-        on_curves = model_forces(model, est.values, curve_b, curve_r)
         form = get_model(model)
-        for eq in ("Y", "N"):
-            col = f"{eq}_prime"
-            if col not in fitted or curve_b.size == 0:
-                continue
-            measured = campaign.column(col)
-            if keep is not None:
-                measured = measured[keep]
-            span = float(measured.max() - measured.min())
-            rms = float(np.sqrt(np.mean((on_curves[col] - fitted[col]) ** 2)))
-            rms_runs = float(np.sqrt(np.mean((at_runs[f"{eq}_prime"] - measured) ** 2)))
+        sets.append((set_name, est, model, form, _model_forces(form, est.values, both)))
+    # the RMS of every set at once, a row a set (each row's mean as the set's alone)
+    rms: dict[str, list[float]] = {}
+    rms_runs: dict[str, list[float]] = {}
+    for eq in ("Y", "N"):
+        col = f"{eq}_prime"
+        if col not in fitted or curve_b.size == 0 or not sets:
+            continue
+        forces = np.stack([found[col] for *_, found in sets])
+        rms[eq] = np.sqrt(np.mean((forces[:, n_runs:] - fitted[col]) ** 2, axis=1)).tolist()
+        rms_runs[eq] = np.sqrt(np.mean((forces[:, :n_runs] - measured[eq]) ** 2,
+                                       axis=1)).tolist()
+    spans = {eq: float(measured[eq].max() - measured[eq].min()) for eq in rms}
+    rows = []
+    for k, (set_name, est, model, form, _) in enumerate(sets):
+        for eq in rms:
+            span = spans[eq]
             terms = form.equation_terms(eq)
             rows.append({
                 "campaign": campaign.name, "set": set_name, "model": model, "equation": eq,
-                "reference": reference.model, "rms": rms, "rms_runs": rms_runs,
+                "reference": reference.model, "rms": rms[eq][k], "rms_runs": rms_runs[eq][k],
                 "measured_range": span,
-                "relative": rms / span if span > 0 else math.nan,
-                "relative_runs": rms_runs / span if span > 0 else math.nan,
-                "n_curve_points": int(curve_b.size), "n_runs": len(measured),
+                "relative": rms[eq][k] / span if span > 0 else math.nan,
+                "relative_runs": rms_runs[eq][k] / span if span > 0 else math.nan,
+                "n_curve_points": int(curve_b.size), "n_runs": len(measured[eq]),
                 "terms_given": f"{sum(t.name in est.values for t in terms)}/{len(terms)}"})
     return Table.from_rows(rows, _RMS_COLUMNS)
 

@@ -17,6 +17,7 @@ import re
 import tomllib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -24,7 +25,7 @@ import numpy as np
 
 from .errors import FitError
 
-__all__ = ["ModelForm", "Term", "MODELS", "check_form", "declare", "get_model",
+__all__ = ["ModelForm", "Term", "TermColumns", "MODELS", "check_form", "declare", "get_model",
            "load_model_spec", "model_from_spec", "parse_term", "register_model"]
 
 Regressor = Callable[[np.ndarray, np.ndarray], np.ndarray]
@@ -49,6 +50,11 @@ class Term:
         Power of r' in the term (0: a pure-drift term, determined by OTT runs alone).
     beta_order : int
         Power of beta (or v') in the term.
+    factors : tuple of (str, bool, int), optional
+        The regressor's factors as printed, ``(variable, in |bars|, power)`` with variable
+        ``b``, ``v``, ``r`` or ``1`` (:func:`parse_term` gives them); None for a term with a
+        hand-written regressor only. With them, columns of many terms share their factors
+        (:class:`TermColumns`).
     """
 
     name: str
@@ -58,6 +64,7 @@ class Term:
     sign: float = 1.0
     r_order: int = 0
     beta_order: int = 0
+    factors: tuple[tuple[str, bool, int], ...] | None = None
 
     @property
     def pure_drift(self) -> bool:
@@ -65,6 +72,8 @@ class Term:
 
     def column(self, beta: np.ndarray, r_prime: np.ndarray) -> np.ndarray:
         """The design-matrix column, sign included."""
+        if self.factors is not None:
+            return TermColumns(beta, r_prime)(self)
         beta = np.asarray(beta, dtype=float)
         r_prime = np.asarray(r_prime, dtype=float)
         values = np.asarray(self.regressor(beta, r_prime), dtype=float)
@@ -95,23 +104,32 @@ class ModelForm:
     description: str
     reference: str = ""
 
-    @property
+    # (the look-ups below are made once a form: a fit and a comparison ask them many times)
+    @cached_property
     def equations(self) -> tuple[str, ...]:
         return tuple(dict.fromkeys(t.equation for t in self.terms))
 
-    @property
+    @cached_property
     def names(self) -> tuple[str, ...]:
         return tuple(t.name for t in self.terms)
 
+    @cached_property
+    def _by_name(self) -> dict[str, Term]:
+        return {t.name: t for t in reversed(self.terms)}      # the first of a name wins
+
+    @cached_property
+    def _by_equation(self) -> dict[str, tuple[Term, ...]]:
+        return {eq: tuple(t for t in self.terms if t.equation == eq) for eq in self.equations}
+
     def term(self, name: str) -> Term:
-        for t in self.terms:
-            if t.name == name:
-                return t
-        raise FitError(f"model {self.name!r} has no term {name!r}; its terms are "
-                       f"{', '.join(self.names)}")
+        found = self._by_name.get(name)
+        if found is None:
+            raise FitError(f"model {self.name!r} has no term {name!r}; its terms are "
+                           f"{', '.join(self.names)}")
+        return found
 
     def equation_terms(self, equation: str) -> tuple[Term, ...]:
-        return tuple(t for t in self.terms if t.equation == equation)
+        return self._by_equation.get(equation, ())
 
     def subset(self, names: Sequence[str], name: str | None = None) -> ModelForm:
         """The same form restricted to the terms ``names`` (in the form's order).
@@ -135,6 +153,73 @@ class ModelForm:
             parts.append(f"{op} {t.name} {t.expression}")
         text = " ".join(parts)
         return f"{equation}' = " + (text[2:] if text.startswith("+ ") else text)
+
+
+class TermColumns:
+    """Terms' design columns at one set of runs (beta [rad], r'), each factor (``|b|``,
+    ``v'^2``, ...) and each product of factors computed once for all the terms asked for.
+
+    ``columns(term)`` is ``term.column(beta, r_prime)``, to the last bit: the regressor's
+    product ``1 * f1 * f2 ...`` is ``f1 * f2 ...`` (a product by 1 is exact), and each factor
+    is computed as the regressor computes it. A term without :attr:`Term.factors` (a
+    hand-written regressor) is evaluated by its regressor.
+    """
+
+    #: Products of factors are kept up to this many runs (beyond, each is made when asked:
+    #: a huge campaign holds its few factors, not a column a term).
+    KEEP_PRODUCTS_UP_TO = 1 << 16
+
+    def __init__(self, beta: Any, r_prime: Any) -> None:
+        self.beta, self.r_prime = np.broadcast_arrays(np.asarray(beta, dtype=float),
+                                                      np.asarray(r_prime, dtype=float))
+        self._factors: dict[tuple[str, bool, int], np.ndarray] = {}
+        self._products: dict[tuple[tuple[str, bool, int], ...], np.ndarray] = {}
+        self._keep = self.beta.size <= self.KEEP_PRODUCTS_UP_TO
+
+    def __call__(self, term: Term) -> np.ndarray:
+        if term.factors is None:
+            return term.column(self.beta, self.r_prime)
+        return term.sign * self._product_of(term.factors)   # (a new array: products shared)
+
+    def _product_of(self, factors: tuple[tuple[str, bool, int], ...]) -> np.ndarray:
+        product = self._products.get(factors)
+        if product is None:
+            product = self._product(factors)
+            if self._keep:
+                self._products[factors] = product
+        return product
+
+    def scaled(self, term: Term, factor: float) -> np.ndarray:
+        """``factor * self(term)`` to the last bit, in one product: ``(factor * sign) *
+        regressor`` rounds as ``factor * (sign * regressor)`` (the sign is +-1, and rounding
+        is symmetric in sign)."""
+        if term.factors is None:
+            return factor * self(term)
+        return (factor * term.sign) * self._product_of(term.factors)
+
+    def _product(self, factors: tuple[tuple[str, bool, int], ...]) -> np.ndarray:
+        out = None
+        for factor in factors:
+            if factor[0] == "1":
+                continue
+            value = self._factor(factor)
+            out = value if out is None else out * value
+        return np.ones(self.beta.shape) if out is None else out
+
+    def _factor(self, factor: tuple[str, bool, int]) -> np.ndarray:
+        found = self._factors.get(factor)
+        if found is None:
+            var, absolute, power = factor
+            if power != 1:                      # x^n from the factor x (or |x|) itself
+                x = self._factor((var, absolute, 1))
+                found = x ** power
+            elif absolute:
+                found = np.abs(self._factor((var, False, 1)))
+            else:
+                found = (self.beta if var == "b" else _v(self.beta) if var == "v"
+                         else self.r_prime)
+            self._factors[factor] = found
+        return found
 
 
 MODELS: dict[str, ModelForm] = {}
@@ -298,7 +383,7 @@ def parse_term(equation: str, text: str) -> Term:
         return out
 
     return Term(name=name, equation=equation, expression=expression, regressor=regressor,
-                sign=sign, r_order=r_order, beta_order=beta_order)
+                sign=sign, r_order=r_order, beta_order=beta_order, factors=frozen)
 
 
 def _joined(factors: Sequence[tuple[str, bool, int]]) -> str:
