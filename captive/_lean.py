@@ -49,9 +49,10 @@ def chunks(n: int, size: int = CHUNK) -> Iterator[slice]:
         yield slice(start, min(start + size, n))
 
 
-def qr_projection(X: np.ndarray, sw: np.ndarray, b: np.ndarray
+def qr_projection(X: np.ndarray, sw: np.ndarray | None, b: np.ndarray
                   ) -> tuple[np.ndarray, np.ndarray]:
-    """``(q.T @ b, r)`` of ``q, r = numpy.linalg.qr(X * sw[:, None])``, bit for bit.
+    """``(q.T @ b, r)`` of ``q, r = numpy.linalg.qr(X * sw[:, None])`` (of ``X`` itself when
+    ``sw`` is None: unit weights), bit for bit.
 
     The weighted design is made once, Fortran-ordered (the layout LAPACK works in, which
     numpy's wrapper copies to and back); ``dgeqrf`` and ``dorgqr`` overwrite it in place, and Q
@@ -62,8 +63,8 @@ def qr_projection(X: np.ndarray, sw: np.ndarray, b: np.ndarray
     ----------
     X : ndarray, shape (n, p), n >= p
         The design (unweighted).
-    sw : ndarray, shape (n,)
-        Square roots of the weights.
+    sw : ndarray, shape (n,), or None
+        Square roots of the weights; None for unit weights.
     b : ndarray, shape (n,)
         The weighted response ``y * sw``.
 
@@ -76,7 +77,10 @@ def qr_projection(X: np.ndarray, sw: np.ndarray, b: np.ndarray
 
     n, p = X.shape
     work = np.empty((n, p), order="F")
-    np.multiply(X, sw[:, None], out=work)        # X * sw[:, None], in LAPACK's layout
+    if sw is None:
+        work[...] = X                            # X itself, in LAPACK's layout
+    else:
+        np.multiply(X, sw[:, None], out=work)    # X * sw[:, None], in LAPACK's layout
     del X                                        # (a design made for this call goes here)
     geqrf, orgqr = lapack.get_lapack_funcs(("geqrf", "orgqr"), (work,))
     # the optimal workspace, asked first as numpy does (the block size follows from it)

@@ -204,6 +204,8 @@ class Table:
         if isinstance(values, np.ndarray):
             inf = np.isinf(values.astype(float, copy=False))
             return int(np.argmax(inf)) if inf.any() else None
+        if math.inf not in values and -math.inf not in values:    # (two scans in C)
+            return None
         for i, v in enumerate(values):
             if v is not None and v in (math.inf, -math.inf):
                 return i

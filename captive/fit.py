@@ -589,15 +589,16 @@ def design_matrix(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray) 
     r_prime = np.asarray(r_prime, dtype=float)
     if not terms:
         return np.empty((np.broadcast(beta, r_prime).size, 0))
+    columns = TermColumns(beta, r_prime)         # factors shared by the terms
     n = np.broadcast(beta, r_prime).size
     if is_large(n) and beta.ndim <= 1 and r_prime.ndim <= 1:
         # a huge campaign: filled a column at a time (column_stack's C-ordered values, without
         # every column alive beside them)
         X = np.empty((n, len(terms)))
         for j, t in enumerate(terms):
-            X[:, j] = t.column(beta, r_prime)
+            X[:, j] = columns(t)
         return X
-    return np.column_stack([t.column(beta, r_prime) for t in terms])
+    return np.column_stack([columns(t) for t in terms])
 
 
 def _design(terms: Sequence[Term], beta: np.ndarray, r_prime: np.ndarray,
@@ -978,7 +979,7 @@ def variance_inflation(X: np.ndarray) -> np.ndarray:
     G = Z.T @ Z
     diag = np.diag(G)
     out = np.empty(p)
-    if np.all(diag > 0) and np.linalg.cond(G) < 1e10:
+    if np.all(diag > 0) and _condition_number(G) < 1e10:     # (numpy.linalg.cond's number)
         # ssr of z_j on the others = 1 / (G^-1)_jj, so 1 - R_j^2 = 1 / ((G^-1)_jj G_jj)
         ratio = np.diag(np.linalg.inv(G)) * diag
         clipped = np.clip(1.0 - 1.0 / ratio, 0.0, 1.0 - 1e-15)
@@ -1021,30 +1022,40 @@ class _Stage:
     sigma: float
 
 
-def _least_squares(y: np.ndarray, X: np.ndarray | Deferred, w: np.ndarray) -> _Stage:
-    """Weighted least squares as statsmodels' WLS (OLS for unit weights), by QR; ``X`` may be
-    a huge campaign's design as made when needed."""
-    sw = np.sqrt(w)
+def _least_squares(y: np.ndarray, X: np.ndarray | Deferred, w: np.ndarray,
+                   unit_weights: bool = False) -> _Stage:
+    """Weighted least squares as statsmodels' WLS (OLS for unit weights), by QR.
+
+    ``unit_weights``: every weight is 1 (OLS), and the products by ``sqrt(w)`` and ``w``,
+    exact, are left out (the same numbers: a product keeps its operand's memory layout).
+    ``X`` may be a huge campaign's design as made when needed.
+    """
+    sw: np.ndarray | None
+    if unit_weights:
+        sw, y_w = None, y
+    else:
+        sw = np.sqrt(w)
+        y_w = y * sw
     design: np.ndarray
     if isinstance(X, Deferred):
         # a huge campaign's design, made for the QR (two copies of it, where numpy's qr holds
         # six: the same bits) and let go, then made again for the residuals
-        projected, r = qr_projection(X.build(), sw, y * sw)
+        projected, r = qr_projection(X.build(), sw, y_w)
         params = np.linalg.solve(r, projected)
         design = X.build()
     elif is_large(X.shape[0]):
-        projected, r = qr_projection(X, sw, y * sw)
+        projected, r = qr_projection(X, sw, y_w)
         params = np.linalg.solve(r, projected)
         design = X
     else:
-        A = X * sw[:, None]
+        A = X if sw is None else X * sw[:, None]
         q, r = np.linalg.qr(A)
-        params = np.linalg.solve(r, q.T @ (y * sw))
+        params = np.linalg.solve(r, q.T @ y_w)
         design = X
     resid = y - design @ params
     n, p = design.shape
     df = n - p
-    scale = float(np.sum(w * resid**2) / df)
+    scale = float(np.sum(resid**2 if unit_weights else w * resid**2) / df)
     r_inv = np.linalg.solve(r, np.eye(p))
     return _Stage(params=params, cov=scale * (r_inv @ r_inv.T), df_resid=float(df),
                   weights=w, sigma=math.sqrt(scale))
@@ -1052,7 +1063,7 @@ def _least_squares(y: np.ndarray, X: np.ndarray | Deferred, w: np.ndarray) -> _S
 
 def _solve(method: str, y: np.ndarray, X: np.ndarray, w: np.ndarray, norm: Any) -> _Stage:
     if method in ("ols", "wls"):
-        return _least_squares(y, X, w)
+        return _least_squares(y, X, w, unit_weights=method == "ols")
     import statsmodels.api as sm
 
     res = sm.RLM(y, X, M=norm()).fit()
@@ -1134,8 +1145,8 @@ def _fit_joint(method: str, X: np.ndarray | Deferred, y: np.ndarray, w: np.ndarr
         raise FitError(f"{campaign}: equation {equation} has {p} terms to fit to {n} "
                        "runs; need more runs than terms to estimate the uncertainty")
     try:
-        res = (_least_squares(y, X, w) if isinstance(X, Deferred)
-               else _solve(method, y, X, w, norm))
+        res = (_least_squares(y, X, w, unit_weights=method == "ols")
+               if isinstance(X, Deferred) else _solve(method, y, X, w, norm))
     except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
         raise FitError(f"{campaign}: equation {equation}: the {method.upper()} fit failed "
                        f"({type(exc).__name__}: {exc})") from None
@@ -1278,8 +1289,9 @@ def _solve_estimates(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
         # (without fixed terms the response as observed: y - 0.0 is y, to the bit)
         y = y_obs - X_fix @ np.array([fixed[t.name] for t in fix]) if fix else y_obs
         w_abs = arr.weights
-        scale = w_abs.mean()
-        w = w_abs if scale == 1.0 else w_abs / scale      # (a division by 1 is exact)
+        mean_weight = w_abs.mean()
+        # (unit weights as they are: a division by 1 is exact)
+        w = w_abs if mean_weight == 1.0 else w_abs / mean_weight
         stages: tuple[tuple[np.ndarray, np.ndarray], ...]
         if staged:
             stages = (
@@ -1308,7 +1320,7 @@ def _solve_estimates(form: ModelForm, chosen: Sequence[str], fixed: Mapping[str,
                                   X=X if remade is None else remade,  # type: ignore[arg-type]
                                   y=y,
                                   weights=solved.weights, stages=tuple(stages),
-                                  base_weights=w, weight_scale=float(scale))
+                                  base_weights=w, weight_scale=float(mean_weight))
         problems_out[eq] = problem
         parts[eq] = _EquationFit(X=X if remade is None else None, y=y, y_obs=y_obs, w=w,
                                  w_abs=w_abs, solved=solved, problem=problem, stages=stages,
@@ -1397,12 +1409,14 @@ def _equation_summary(part: _EquationFit, method: str, staged: bool
         ss_tot = float(np.sum((y_used - y_used.mean()) ** 2))
         ss_fit = ss_res
     dof = n_used - p
-    ssr_w = float(np.sum(wn * r_used**2))
+    # (unit weights but for WLS: their weighted sums are the plain ones, their logs 0)
+    weighted = method == "wls"
+    ssr_w = float(np.sum(wn * r_used**2)) if weighted else ss_res
     if method == "rlm" or ssr_w <= 0:
         aic = bic = np.nan
     else:
         llf = (-0.5 * n_used * (np.log(2 * np.pi) + np.log(ssr_w / n_used) + 1)
-               + 0.5 * float(np.sum(np.log(wn))))
+               + 0.5 * (float(np.sum(np.log(wn))) if weighted else 0.0))
         aic, bic = -2 * llf + 2 * p, -2 * llf + p * np.log(n_used)
     loo_used = loo if every else loo[used]
     design = X if every and method != "wls" else (
@@ -1707,7 +1721,7 @@ def fit(campaign: Campaign, model: str | ModelForm | Mapping[str, Any] = "inoue1
     if not is_large(beta.size):  # (a huge campaign: each design made when needed, not kept)
         at_runs = TermColumns(beta, r_prime)
         columns = {t.name: at_runs(t) for t in form.terms}
-        del at_runs              # (its shared factors and products: each column is its own)
+        del at_runs             # (its factors: the columns hold what the fit needs)
     chosen, left_out, runs_to_add = _choose_terms(form, campaign.name, beta, r_prime,
                                                   candidates, staged, undetermined == "drop",
                                                   columns)

@@ -82,12 +82,11 @@ from scipy import special
 from ._distributions import f_sf
 from ._lazy import Deferred, defer_fields, deferred
 from ._lsq import EquationProblem
-from ._memo import tested_levels
+from ._memo import tested_levels, tested_speeds
 from ._plain import records, to_plain
 from ._repr import Brief
 from ._warn import warn
 from .campaign import BETA_DEG_TOLERANCE, R_PRIME_TOLERANCE, TEST_TYPES, Campaign
-from .conditions import SPEED_TOLERANCE, speed_levels
 from .conventions import force_scale, moment_scale
 from .errors import CampaignWarning, UncertaintyError
 from .fit import FitResult, fit
@@ -426,11 +425,21 @@ class _Chain:
 
 
 def _criterion(result: FitResult, params: Mapping[str, float], campaign: Campaign) -> float:
+    return _criterion_of(result.form, params, *_mass_and_lever(campaign))
+
+
+def _mass_and_lever(campaign: Campaign) -> tuple[float | None, float | None]:
+    """m' and x'_G = x_G / L (None where not given)."""
+    c = campaign.condition
+    return campaign.mass_prime, (c.x_G / campaign.ship.L if c.x_G is not None else None)
+
+
+def _criterion_of(form: Any, params: Mapping[str, float], m: float | None,
+                  xg: float | None) -> float:
+    """C of a form's coefficients ``params`` (NaN without the four linear derivatives)."""
     from .stability import stability_index
 
-    d = paper_linear_derivatives(result.form, params)
-    m = campaign.mass_prime
-    xg = campaign.condition.x_G / campaign.ship.L if campaign.condition.x_G is not None else None
+    d = paper_linear_derivatives(form, params)
     if not all(math.isfinite(d[k]) for k in ("Yb", "Yr", "Nb", "Nr")):
         return math.nan
     return float(stability_index(d["Yb"], d["Yr"], d["Nb"], d["Nr"], m, xg)["C"])
@@ -526,8 +535,7 @@ def setting_ids(campaign: Campaign) -> np.ndarray:
     the order the settings first appear."""
     column = campaign.column
     parts = [_test_codes(column("test")),
-             _codes(np.round(speed_levels(np.asarray(column("U"), dtype=float),
-                                          SPEED_TOLERANCE), 9)),
+             _codes(np.round(tested_speeds(campaign), 9)),
              _codes(np.round(tested_levels(campaign, "beta_deg", BETA_DEG_TOLERANCE), 9)),
              _codes(np.round(tested_levels(campaign, "r_prime", R_PRIME_TOLERANCE), 9))]
     combined = np.zeros(campaign.n_runs, dtype=np.int64)
@@ -662,8 +670,8 @@ defer_fields(RepeatAnalysis, ("groups", "pure_error"))
 def _joined_by_group(ids: np.ndarray, codes: np.ndarray, n_groups: int) -> list[str]:
     """The ids of each group (in their order), joined by ``;``: one sort, not a pass a group."""
     order = np.argsort(codes, kind="stable")
-    bounds = np.searchsorted(codes[order], np.arange(n_groups + 1))
-    ordered = ids[order]
+    bounds = np.searchsorted(codes[order], np.arange(n_groups + 1)).tolist()
+    ordered = ids[order].tolist()          # Python strings: joined without numpy's per item
     return [";".join(ordered[bounds[k]:bounds[k + 1]]) for k in range(n_groups)]
 
 
@@ -877,10 +885,16 @@ def uncertainty_budget(result: FitResult, campaign: Campaign, *, method: str = "
 
     # precision part: the fit's covariance, equation blocks
     cov_a = np.zeros((p, p))
+    position = {n: i for i, n in enumerate(names)}
     for cov_names, cov in covs.values():
-        sel = [k for k, n in enumerate(cov_names) if n in names]
-        idx = [names.index(cov_names[k]) for k in sel]
-        cov_a[np.ix_(idx, idx)] = cov[np.ix_(sel, sel)]
+        sel = [k for k, n in enumerate(cov_names) if n in position]
+        idx = [position[cov_names[k]] for k in sel]
+        if not sel:
+            continue
+        if sel == list(range(len(cov_names))) and idx == list(range(idx[0], idx[0] + len(idx))):
+            cov_a[idx[0]:idx[0] + len(idx), idx[0]:idx[0] + len(idx)] = cov   # a block as it is
+        else:
+            cov_a[np.ix_(idx, idx)] = cov[np.ix_(sel, sel)]
     grad_c = _criterion_gradient(chain, campaign, result, np.sqrt(np.diag(cov_a)), params)
     u_a = np.append(np.sqrt(np.diag(cov_a)),
                     math.sqrt(max(float(grad_c @ cov_a @ grad_c), 0.0))
@@ -983,7 +997,6 @@ def uncertainty_budget(result: FitResult, campaign: Campaign, *, method: str = "
         return table[table["name"].isin(kept_names)].reset_index(drop=True)
 
     cov_total = cov_a + cov_b
-    position = {n: i for i, n in enumerate(names)}
 
     def covariance() -> dict[str, pd.DataFrame]:
         out = {}
@@ -1019,21 +1032,23 @@ def _criterion_gradient(chain: _Chain, campaign: Campaign, result: FitResult,
     """dC / d theta at the fitted values (C is bilinear in the derivatives: exact)."""
     params = dict(params) if params is not None else _params(result)
     grad = np.zeros(len(chain.names))
-    linear = _linear_term_names(result.form)
-    at_fit = math.nan
+    form = result.form
+    linear = _linear_term_names(form)
+    m, xg = _mass_and_lever(campaign)
+    at_fit = None
     for j, name in enumerate(chain.names):
         if name not in linear:
             # C does not depend on it: the difference below would be C - C, exactly 0 (NaN
             # when C is)
-            if math.isnan(at_fit):
-                at_fit = _criterion(result, params, campaign)
+            if at_fit is None:
+                at_fit = _criterion_of(form, params, m, xg)
             grad[j] = 0.0 if math.isfinite(at_fit) else math.nan
             continue
         h = float(steps[j]) if steps[j] > 0 else 1e-6
         up, down = dict(params), dict(params)
         up[name] += h
         down[name] -= h
-        grad[j] = (_criterion(result, up, campaign) - _criterion(result, down, campaign)) / (2 * h)
+        grad[j] = (_criterion_of(form, up, m, xg) - _criterion_of(form, down, m, xg)) / (2 * h)
     return grad
 
 
