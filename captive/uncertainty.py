@@ -602,7 +602,9 @@ def repeat_runs(result: FitResult, campaign: Campaign, *, alpha: float = 0.05) -
         n_groups = int(gid.size)
         codes = np.searchsorted(gid, ids[rep])
         n_g = counts[gid]
-        run_ids = np.asarray(campaign.column("run"))[rep].astype(str)
+        run_ids = np.asarray(campaign.column("run"))[rep]
+        if run_ids.dtype.kind != "O":          # (a campaign's ids are its own Python strings:
+            run_ids = run_ids.astype(str)       # joined as they are, none made again)
         cols: dict[str, Any] = {
             "setting": gid, "test": np.asarray(campaign.column("test"))[rep][first],
             **{c: np.bincount(codes, np.asarray(campaign.column(c), dtype=float)[rep]) / n_g
