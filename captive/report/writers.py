@@ -509,10 +509,15 @@ _TEX_RE = re.compile("|".join(re.escape(k) for k in _TEX))
 
 
 def _tex(value: Any) -> str:
+    kind = type(value)
+    if kind is str or kind is float:            # the usual cells: one look-up
+        return _tex_cell(value)
     return _tex_escape(_fmt(value))
 
 
 _tex_escape = _once(lambda text: _TEX_RE.sub(lambda m: _TEX[m.group()], text))
+# a text's or a float's cell, escaped (a text never equals a float: one memo holds both)
+_tex_cell = _once(lambda value: _tex_escape(_fmt(value)))
 
 
 def _tex_table(name: str, table: Any) -> list[str]:
@@ -577,17 +582,29 @@ _EXCEL_MAX_TEXT = 32767          # characters Excel holds in one cell
 
 
 def _excel_value(value: Any) -> Any:
-    value = to_plain(value)
-    if isinstance(value, list):
-        value = ", ".join(str(v) for v in value)
-    if isinstance(value, str):
-        from .xlsx import ILLEGAL_CHARACTERS_RE
+    t = type(value)
+    if t is float:                             # (the usual cells first: no conversion)
+        return value if value == value and value not in (math.inf, -math.inf) else None
+    if t is int or t is bool or value is None:
+        return value
+    if t is not str:
+        value = to_plain(value)
+        if isinstance(value, list):
+            value = ", ".join(str(v) for v in value)
+    return _excel_text(value) if isinstance(value, str) else value
 
-        value = ILLEGAL_CHARACTERS_RE.sub(lambda m: f"\\x{ord(m.group()):02x}",
-                                          _encode(value).decode("utf-8"))
-        value = neutralise(value)           # never let a name become a formula
-        if len(value) > _EXCEL_MAX_TEXT:
-            value = value[: _EXCEL_MAX_TEXT - 1] + "\u2026"
+
+@functools.lru_cache(maxsize=4096)
+def _excel_text(value: str) -> str:
+    """A text cell: characters XML cannot hold escaped, neutralised, cut to Excel's length
+    (each distinct text once: a table's texts repeat)."""
+    from .xlsx import ILLEGAL_CHARACTERS_RE
+
+    value = ILLEGAL_CHARACTERS_RE.sub(lambda m: f"\\x{ord(m.group()):02x}",
+                                      _encode(value).decode("utf-8"))
+    value = neutralise(value)           # never let a name become a formula
+    if len(value) > _EXCEL_MAX_TEXT:
+        value = value[: _EXCEL_MAX_TEXT - 1] + "\u2026"
     return value
 
 
