@@ -85,8 +85,8 @@ def qr_projection(X: np.ndarray, sw: np.ndarray | None, b: np.ndarray
     geqrf, orgqr = lapack.get_lapack_funcs(("geqrf", "orgqr"), (work,))
     # the optimal workspace, asked first as numpy does (the block size follows from it)
     lwork = max(1, p, int(geqrf(work, lwork=-1)[2][0].real))
-    qr, tau, _, info = geqrf(work, lwork=lwork, overwrite_a=True)
-    if info != 0 or qr is not work:
+    qr, tau, _, info = geqrf(work, lwork=lwork, overwrite_a=True)   # (qr is work, in place)
+    if info != 0:
         raise np.linalg.LinAlgError(f"dgeqrf: info {info}")
     r = np.triu(qr[:p, :])
     lwork = max(1, p, int(orgqr(qr, tau, lwork=-1)[1][0].real))

@@ -732,11 +732,12 @@ def _run_own_pool(jobs_list: Sequence[CampaignJob], jobs: int, tmp: Path,
         except BaseException:
             pool.shutdown(wait=True, cancel_futures=True)
             raise
-        if not broken and keep:
-            return pool
-        pool.shutdown(wait=True, cancel_futures=True)
         if not broken:
+            if keep:
+                return pool
+            pool.shutdown(wait=True, cancel_futures=True)
             return None
+        pool.shutdown(wait=True, cancel_futures=True)
         # the tasks that were running when the pool broke left their markers behind: one of
         # them killed its worker, the others were stopped with it
         running = [j for j in broken if (tmp / RUNNING_DIR / str(j.index)).exists()]

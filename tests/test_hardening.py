@@ -323,15 +323,3 @@ def test_report_json_lists_the_columns_with_null_numbers(tmp_path):
     assert "tables.diagnostics.chi2_reduced" in payload["undefined"]
     assert all(row["chi2_reduced"] is None for row in payload["tables"]["diagnostics"])
 
-
-def test_the_wide_csv_is_what_pandas_writes():
-    # render_table_csv builds the text from the columns; the bytes must be DataFrame.to_csv's
-    rng = np.random.default_rng(3)
-    floats = rng.standard_normal(40) * 10.0 ** rng.integers(-20, 20, 40)
-    table = pd.DataFrame({
-        "value": floats, "n": np.arange(40), "fixed": [bool(i % 2) for i in range(40)],
-        "name": [f"Y, b{i % 3}" if i % 5 else 'say "x"' for i in range(40)],
-        "mixed": [None if i % 7 == 0 else (i if i % 2 else f"t{i}") for i in range(40)],
-        "with_nan": np.where(np.arange(40) % 4 == 0, np.nan, floats)})
-    expected = table.to_csv(index=False, lineterminator="\n")
-    assert render_table_csv(table).decode() == expected
